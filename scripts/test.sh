@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# The whole test suite on a fresh machine: installs packages, builds the Release and the
+# sanitizer (ASan + UBSan) presets, runs every test in Release and all but the heavy ones
+# under the sanitizers. ctest prints a summary for each.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+bash scripts/build.sh release
+ctest --preset release
+bash scripts/build.sh asan
+ctest --preset asan

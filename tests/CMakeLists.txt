@@ -1,0 +1,66 @@
+# One GoogleTest executable per module folder:
+#   tests/<module>/*_test.cpp        -> canopy_<module>_tests        (label unit: every build)
+#   tests/<module>/*_heavy_test.cpp  -> canopy_<module>_heavy_tests  (label heavy: Release only)
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(CANOPY_REFERENCE_DIR "${PROJECT_SOURCE_DIR}/../shared/data/reference" CACHE PATH
+    "The authors' reference data; tests that read it skip when it is absent")
+
+add_library(canopy_test_support INTERFACE)
+target_include_directories(canopy_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(canopy_test_support INTERFACE
+  CANOPY_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CANOPY_REFERENCE_DIR="${CANOPY_REFERENCE_DIR}"
+  CANOPY_BINARY_DIR="${PROJECT_BINARY_DIR}")
+if(TARGET canopy_cli)
+  target_compile_definitions(canopy_test_support INTERFACE CANOPY_EXE="$<TARGET_FILE:canopy_cli>")
+endif()
+
+file(GLOB module_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${module_dirs})
+  if(NOT IS_DIRECTORY ${dir})
+    continue()
+  endif()
+  get_filename_component(module ${dir} NAME)
+  if(module STREQUAL "support")
+    continue()
+  endif()
+  file(GLOB all_sources CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  file(GLOB heavy_sources CONFIGURE_DEPENDS ${dir}/*_heavy_test.cpp)
+  set(unit_sources ${all_sources})
+  if(heavy_sources)
+    list(REMOVE_ITEM unit_sources ${heavy_sources})
+  endif()
+  if(TARGET canopy_${module})
+    set(module_lib canopy::${module})
+  else()
+    set(module_lib canopy::canopy)
+  endif()
+  foreach(kind unit heavy)
+    if(kind STREQUAL "unit")
+      set(sources ${unit_sources})
+      set(exe canopy_${module}_tests)
+    else()
+      set(sources ${heavy_sources})
+      set(exe canopy_${module}_heavy_tests)
+    endif()
+    if(NOT sources)
+      continue()
+    endif()
+    add_executable(${exe} ${sources})
+    target_link_libraries(${exe} PRIVATE ${module_lib} canopy_test_support GTest::gtest GTest::gmock GTest::gtest_main)
+    canopy_warnings(${exe})
+    if(TARGET canopy_cli AND module STREQUAL "apps")
+      add_dependencies(${exe} canopy_cli)
+    endif()
+    gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60
+      PROPERTIES LABELS "${kind};${module}" TIMEOUT 900)
+  endforeach()
+endforeach()
+
+# The exported CMake package: install into a scratch prefix and build examples/consumer against it.
+add_test(NAME install.consumer_builds
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+          -DGENERATOR=${CMAKE_GENERATOR} -P ${PROJECT_SOURCE_DIR}/cmake/TestConsumer.cmake)
+set_tests_properties(install.consumer_builds PROPERTIES LABELS "heavy;install" TIMEOUT 600)
