@@ -1,0 +1,49 @@
+#pragma once
+/// @file A whole nested minimum-dispersion family, as built or loaded from a lattice file.
+///
+/// The vertices are in greedy order: the member with k vertices is the first k of them, with
+/// dispersion dispersion_list[k-1], and the edges among them of cost <= edge_factor * that
+/// dispersion. `edges` holds every edge any member needs (i.e. cost <= edge_factor x the
+/// dispersion of the smallest finite-dispersion prefix containing both ends).
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "canopy/lattice/graph.hpp"
+
+namespace canopy {
+
+struct StoredEdge {
+  std::uint32_t from = 0;  ///< vertex in tile 0
+  std::uint32_t to = 0;    ///< vertex in tile `tile`
+  TileOffset tile{0, 0, 0};
+  double cost = 0;
+  double duration = 0;
+};
+
+class Lattice {
+ public:
+  LatticeParams params;
+  std::vector<State> vertices;          ///< greedy order; vertices[0] is the zero state
+  std::vector<double> dispersion_list;  ///< after each vertex; +inf while some sample is unreachable
+  std::vector<StoredEdge> edges;        ///< sorted by (from, to, tile)
+  std::vector<std::uint32_t> family;    ///< vertex counts of the members planners use (ascending)
+  /// Stored polynomials, parallel to `edges` (empty: recomputed from the BVP on demand).
+  std::vector<PolySegment> segments;
+
+  /// The member made of the first k vertices; throws InvalidArgument when k is out of range
+  /// or its dispersion is infinite. Polynomials come from `segments` or are re-solved.
+  LatticeGraphPtr graph(std::size_t k) const;
+  /// The member with the fewest vertices whose dispersion is <= target; throws when none is.
+  LatticeGraphPtr graph_for_dispersion(double target) const;
+  /// Fewest vertices with dispersion <= target (nullopt when none).
+  std::optional<std::size_t> vertices_for_dispersion(double target) const;
+  /// The default member: the middle one of `family` (or all vertices when `family` is empty).
+  std::size_t default_member() const;
+  /// Dispersion of the first k vertices.
+  double dispersion(std::size_t k) const { return dispersion_list.at(k - 1); }
+  /// Number of edges of member k.
+  std::size_t num_edges(std::size_t k) const;
+};
+
+}  // namespace canopy
