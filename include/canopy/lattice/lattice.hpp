@@ -7,6 +7,7 @@
 /// dispersion of the smallest finite-dispersion prefix containing both ends).
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 #include "canopy/lattice/graph.hpp"
@@ -30,6 +31,12 @@ class Lattice {
   std::vector<std::uint32_t> family;    ///< vertex counts of the members planners use (ascending)
   /// Stored polynomials, parallel to `edges` (empty: recomputed from the BVP on demand).
   std::vector<PolySegment> segments;
+  /// Non-empty when the lattice can be inspected but not searched (an imported cost-only
+  /// lattice, e.g. the authors' EuclideanMotionPrimitive edges): graph() and
+  /// graph_for_dispersion() throw InvalidArgument with this reason instead of re-solving.
+  std::string unsearchable_reason;
+  /// Where the lattice came from when not built by canopy (e.g. "authors JSON: FILE"); "" otherwise.
+  std::string origin;
 
   /// The member made of the first k vertices; throws InvalidArgument when k is out of range
   /// or its dispersion is infinite. Polynomials come from `segments` or are re-solved.
