@@ -1,0 +1,162 @@
+#include "canopy/adaptive/policy.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "canopy/core/error.hpp"
+
+namespace canopy {
+
+const char* to_string(OutcomeClass c) {
+  switch (c) {
+    case OutcomeClass::easy: return "easy";
+    case OutcomeClass::ok: return "ok";
+    case OutcomeClass::overrun: return "overrun";
+    case OutcomeClass::failure: return "failure";
+  }
+  return "?";
+}
+
+const char* to_string(AdaptiveTrigger t) {
+  switch (t) {
+    case AdaptiveTrigger::none: return "none";
+    case AdaptiveTrigger::overrun: return "overrun";
+    case AdaptiveTrigger::failure: return "failure";
+    case AdaptiveTrigger::easy: return "easy";
+    case AdaptiveTrigger::slow_down: return "slow_down";
+    case AdaptiveTrigger::speed_up: return "speed_up";
+    case AdaptiveTrigger::blocked: return "blocked";
+  }
+  return "?";
+}
+
+OutcomeClass classify(const PlanOutcome& o, double easy_margin) {
+  if (o.budget_exhausted || o.time_ms > o.budget_ms) return OutcomeClass::overrun;
+  if (!o.solved) return OutcomeClass::failure;
+  if (o.time_ms <= easy_margin * o.budget_ms) return OutcomeClass::easy;
+  return OutcomeClass::ok;
+}
+
+void AdaptiveParams::validate() const {
+  if (window < 1 || overrun_count < 1 || failure_count < 1 || easy_block < 0 || memory < 1 || speedup_streak < 1)
+    throw InvalidArgument("adaptive parameters: window, counts, memory and speedup_streak must be >= 1");
+  if (overrun_count > window || failure_count > window)
+    throw InvalidArgument("adaptive parameters: overrun_count and failure_count must be <= window");
+  if (!(easy_margin > 0 && easy_margin < 1)) throw InvalidArgument("adaptive parameters: easy_margin must be in (0, 1)");
+}
+
+AdaptiveController::AdaptiveController(std::vector<int> levels, std::vector<double> vmax, AdaptiveParams params)
+    : levels_(std::move(levels)), vmax_(std::move(vmax)), params_(params) {
+  params_.validate();
+  if (levels_.empty() || levels_.size() != vmax_.size())
+    throw InvalidArgument("adaptive controller: need one level count and one vmax per family");
+  for (std::size_t f = 0; f < levels_.size(); ++f) {
+    if (levels_[f] < 1) throw InvalidArgument("adaptive controller: a family has no members");
+    if (!(vmax_[f] > 0) || !std::isfinite(vmax_[f]))
+      throw InvalidArgument("adaptive controller: vmax must be positive and finite");
+    if (f > 0 && vmax_[f] > vmax_[f - 1])
+      throw InvalidArgument("adaptive controller: families must be ordered from fastest to slowest");
+    last_overrun_.emplace_back(levels_[f], -1);
+    last_failure_.emplace_back(levels_[f], -1);
+  }
+}
+
+void AdaptiveController::reset(int family, int level) {
+  if (family < 0 || family >= num_families() || level < 0 || level >= levels_[family])
+    throw InvalidArgument(fmt::format("adaptive controller: no member ({}, {})", family, level));
+  family_ = family;
+  level_ = level;
+  window_.clear();
+  easy_streak_ = 0;
+}
+
+bool AdaptiveController::recent(std::int64_t when) const {
+  return when >= 0 && static_cast<std::int64_t>(plans_) - when < params_.memory;
+}
+
+void AdaptiveController::move(AdaptiveDecision& d, int family, int level, AdaptiveTrigger t, std::string reason) {
+  d.trigger = t;
+  d.reason = std::move(reason);
+  d.to_family = family;
+  d.to_level = level;
+  if (family != family_) easy_streak_ = 0;
+  family_ = family;
+  level_ = level;
+  window_.clear();
+  if (d.changed()) switches_.push_back(d);
+}
+
+AdaptiveDecision AdaptiveController::update(const PlanOutcome& outcome) {
+  const OutcomeClass c = classify(outcome, params_.easy_margin);
+  window_.push_back(c);
+  if (static_cast<int>(window_.size()) > params_.window) window_.erase(window_.begin());
+  easy_streak_ = c == OutcomeClass::easy ? easy_streak_ + 1 : 0;
+  AdaptiveDecision d = decide(c);
+  ++plans_;
+  return d;
+}
+
+AdaptiveDecision AdaptiveController::decide(OutcomeClass) {
+  AdaptiveDecision d;
+  d.plan_index = plans_;
+  d.from_family = d.to_family = family_;
+  d.from_level = d.to_level = level_;
+  const int f = family_, L = level_, n = levels_[f];
+  const auto count = [&](OutcomeClass k) { return static_cast<int>(std::count(window_.begin(), window_.end(), k)); };
+  const int overruns = count(OutcomeClass::overrun), failures = count(OutcomeClass::failure);
+  const bool t1 = overruns >= params_.overrun_count;
+  const bool t2 = failures >= params_.failure_count;
+  const bool t3 = static_cast<int>(window_.size()) == params_.window && count(OutcomeClass::easy) == params_.window;
+  const auto idx = static_cast<std::int64_t>(plans_);
+  if (t1) last_overrun_[f][L] = idx;
+  if (t2) last_failure_[f][L] = idx;
+
+  if (t1 || t2) {
+    int max_fail = -1, min_over = n;
+    for (int l = 0; l < n; ++l) {
+      if (recent(last_failure_[f][l])) max_fail = std::max(max_fail, l);
+      if (recent(last_overrun_[f][l])) min_over = std::min(min_over, l);
+    }
+    const std::string what = fmt::format("{} overruns and {} failures in the last {} plans at level {}", overruns,
+                                         failures, window_.size(), L);
+    if (max_fail >= 0 && min_over < n && max_fail + 1 >= min_over) {
+      if (f + 1 < num_families()) {
+        move(d, f + 1, levels_[f + 1] / 2, AdaptiveTrigger::slow_down,
+             fmt::format("{}; failures up to level {} and overruns from level {}: no dispersion serves at "
+                         "vmax {:g} m/s -> slower family (vmax {:g} m/s, budget x{:g})",
+                         what, max_fail, min_over, vmax_[f], vmax_[f + 1], vmax_.front() / vmax_[f + 1]));
+      } else {
+        move(d, f, L, AdaptiveTrigger::blocked,
+             fmt::format("{}; no dispersion serves at vmax {:g} m/s and no slower family exists", what, vmax_[f]));
+      }
+    } else if (t1) {
+      if (L > 0)
+        move(d, f, L - 1, AdaptiveTrigger::overrun, what + ": budget broken -> higher dispersion");
+      else
+        move(d, f, L, AdaptiveTrigger::blocked, what + ": budget broken at the highest dispersion");
+    } else {
+      if (L + 1 < n)
+        move(d, f, L + 1, AdaptiveTrigger::failure, what + ": no plan found -> lower dispersion");
+      else
+        move(d, f, L, AdaptiveTrigger::blocked, what + ": no plan found at the lowest dispersion");
+    }
+    return d;
+  }
+  if (f > 0 && easy_streak_ >= params_.speedup_streak) {
+    move(d, f - 1, levels_[f - 1] / 2, AdaptiveTrigger::speed_up,
+         fmt::format("{} consecutive plans within {:g} x budget -> faster family (vmax {:g} m/s)", easy_streak_,
+                     params_.easy_margin, vmax_[f - 1]));
+    return d;
+  }
+  if (t3 && L + 1 < n) {
+    const std::int64_t over = last_overrun_[f][L + 1];
+    if (over >= 0 && idx - over < params_.easy_block) return d;  // hysteresis: level L+1 overran recently
+    move(d, f, L + 1, AdaptiveTrigger::easy,
+         fmt::format("last {} plans solved within {:g} x budget at level {} -> lower dispersion", window_.size(),
+                     params_.easy_margin, L));
+  }
+  return d;
+}
+
+}  // namespace canopy

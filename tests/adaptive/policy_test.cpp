@@ -1,0 +1,233 @@
+// The adaptive-dispersion policy on scripted plan outcomes.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "canopy/adaptive/policy.hpp"
+#include "canopy/core/error.hpp"
+
+namespace canopy {
+namespace {
+
+constexpr double kBudget = 100;
+PlanOutcome easy() { return {true, false, 10, kBudget}; }
+PlanOutcome ok() { return {true, false, 60, kBudget}; }
+PlanOutcome overrun() { return {false, true, 100, kBudget}; }
+PlanOutcome late_success() { return {true, false, 130, kBudget}; }
+PlanOutcome failure() { return {false, false, 40, kBudget}; }
+
+AdaptiveController three_levels() {
+  AdaptiveController c({3}, {5.0});
+  c.reset(0, 1);
+  return c;
+}
+
+TEST(Classify, OutcomeClasses) {
+  EXPECT_EQ(classify(easy(), 0.3), OutcomeClass::easy);
+  EXPECT_EQ(classify(ok(), 0.3), OutcomeClass::ok);
+  EXPECT_EQ(classify(overrun(), 0.3), OutcomeClass::overrun);
+  EXPECT_EQ(classify(late_success(), 0.3), OutcomeClass::overrun);  // a late plan broke its budget
+  EXPECT_EQ(classify(failure(), 0.3), OutcomeClass::failure);
+  // A failed attempt's time counts: failing after more than the budget is an overrun.
+  EXPECT_EQ(classify({false, false, 150, kBudget}, 0.3), OutcomeClass::overrun);
+}
+
+TEST(AdaptiveController, OverrunMovesToHigherDispersionOnlyWhenItPersists) {
+  auto c = three_levels();
+  EXPECT_EQ(c.update(overrun()).trigger, AdaptiveTrigger::none);
+  EXPECT_EQ(c.level(), 1);
+  const auto d = c.update(late_success());
+  EXPECT_EQ(d.trigger, AdaptiveTrigger::overrun);
+  EXPECT_TRUE(d.changed());
+  EXPECT_EQ(c.level(), 0);
+  EXPECT_FALSE(d.reason.empty());
+}
+
+TEST(AdaptiveController, FailureMovesToLowerDispersion) {
+  auto c = three_levels();
+  EXPECT_EQ(c.update(failure()).trigger, AdaptiveTrigger::none);
+  EXPECT_EQ(c.update(ok()).trigger, AdaptiveTrigger::none);
+  EXPECT_EQ(c.update(failure()).trigger, AdaptiveTrigger::failure);
+  EXPECT_EQ(c.level(), 2);
+}
+
+TEST(AdaptiveController, EasyMovesToLowerDispersionOnlyWithAFullEasyWindow) {
+  auto c = three_levels();
+  c.update(easy());
+  c.update(easy());
+  EXPECT_EQ(c.update(ok()).trigger, AdaptiveTrigger::none);  // not all within the margin
+  EXPECT_EQ(c.update(easy()).trigger, AdaptiveTrigger::none);
+  EXPECT_EQ(c.update(easy()).trigger, AdaptiveTrigger::none);
+  EXPECT_EQ(c.level(), 1);
+  EXPECT_EQ(c.update(easy()).trigger, AdaptiveTrigger::easy);
+  EXPECT_EQ(c.level(), 2);
+  // At the densest level nothing more happens.
+  for (int i = 0; i < 20; ++i) EXPECT_FALSE(c.update(easy()).changed());
+}
+
+TEST(AdaptiveController, PlansWithinBudgetButNotEasyNeverSwitch) {
+  auto c = three_levels();
+  for (int i = 0; i < 100; ++i) EXPECT_EQ(c.update(ok()).trigger, AdaptiveTrigger::none);
+  // Isolated overruns and failures (never two in a window of three) do not fire either.
+  for (int i = 0; i < 30; ++i) {
+    EXPECT_FALSE(c.update(overrun()).changed());
+    EXPECT_FALSE(c.update(ok()).changed());
+    EXPECT_FALSE(c.update(ok()).changed());
+    EXPECT_FALSE(c.update(failure()).changed());
+    EXPECT_FALSE(c.update(ok()).changed());
+    EXPECT_FALSE(c.update(ok()).changed());
+  }
+  EXPECT_TRUE(c.switches().empty());
+}
+
+// A scripted world where level 2 always overruns and level 1 is always easy: without
+// hysteresis the controller would bounce 1 -> 2 -> 1 every few plans.
+TEST(AdaptiveController, HysteresisPreventsOscillation) {
+  AdaptiveController c({4}, {5.0});
+  c.reset(0, 1);
+  const int plans = 240;
+  int at_two = 0;
+  for (int i = 0; i < plans; ++i) {
+    const PlanOutcome o = c.level() >= 2 ? overrun() : easy();
+    if (c.level() >= 2) ++at_two;
+    c.update(o);
+    ASSERT_LE(c.level(), 2);
+  }
+  const auto& s = c.switches();
+  // Every excursion to level 2 is separated from the last overrun there by easy_block plans.
+  const int block = c.params().easy_block;
+  for (std::size_t i = 1; i < s.size(); ++i) {
+    if (s[i].trigger == AdaptiveTrigger::easy && s[i].to_level == 2) {
+      ASSERT_EQ(s[i - 1].trigger, AdaptiveTrigger::overrun);
+      EXPECT_GE(static_cast<int>(s[i].plan_index - s[i - 1].plan_index), block);
+    }
+  }
+  EXPECT_LE(static_cast<int>(s.size()), 2 * plans / block + 2);
+  EXPECT_LE(at_two, plans / 4);
+}
+
+TEST(AdaptiveController, SlowerFamilyOnlyWhenOverrunsAndFailuresPersistTogether) {
+  // Overruns alone at the sparsest level: blocked, never a slower family.
+  {
+    AdaptiveController c({3, 3}, {5.0, 3.0});
+    c.reset(0, 0);
+    for (int i = 0; i < 50; ++i) {
+      const auto d = c.update(overrun());
+      EXPECT_NE(d.trigger, AdaptiveTrigger::slow_down);
+    }
+    EXPECT_EQ(c.family(), 0);
+  }
+  // Failures alone at the densest level: blocked too.
+  {
+    AdaptiveController c({3, 3}, {5.0, 3.0});
+    c.reset(0, 2);
+    for (int i = 0; i < 50; ++i) EXPECT_NE(c.update(failure()).trigger, AdaptiveTrigger::slow_down);
+    EXPECT_EQ(c.family(), 0);
+  }
+  // Level 1 overruns and level 0 fails: no dispersion serves at 5 m/s.
+  {
+    AdaptiveController c({3, 3}, {5.0, 3.0});
+    c.reset(0, 1);
+    c.update(overrun());
+    EXPECT_EQ(c.update(overrun()).trigger, AdaptiveTrigger::overrun);
+    EXPECT_EQ(c.level(), 0);
+    c.update(failure());
+    const auto d = c.update(failure());
+    EXPECT_EQ(d.trigger, AdaptiveTrigger::slow_down);
+    EXPECT_EQ(c.family(), 1);
+    EXPECT_EQ(c.level(), 1);
+    EXPECT_NE(d.reason.find("slower family"), std::string::npos);
+    EXPECT_DOUBLE_EQ(c.budget_scale(), 5.0 / 3.0);
+  }
+}
+
+TEST(AdaptiveController, OldEvidenceIsForgotten) {
+  // An overrun at level 1 long ago must not combine with a failure at level 0 now.
+  AdaptiveController c({3, 3}, {5.0, 3.0});
+  c.reset(0, 1);
+  c.update(overrun());
+  c.update(overrun());  // -> level 0
+  ASSERT_EQ(c.level(), 0);
+  for (int i = 0; i < c.params().memory + 2; ++i) c.update(ok());
+  c.update(failure());
+  EXPECT_EQ(c.update(failure()).trigger, AdaptiveTrigger::failure);
+  EXPECT_EQ(c.family(), 0);
+  EXPECT_EQ(c.level(), 1);
+}
+
+TEST(AdaptiveController, BackUpToTheFasterFamilyWhenEasy) {
+  AdaptiveController c({3, 3, 3}, {5.0, 3.0, 2.0});
+  c.reset(2, 0);
+  EXPECT_DOUBLE_EQ(c.budget_scale(), 2.5);
+  int streak = 0;
+  AdaptiveDecision d;
+  while (c.family() == 2 && streak < 100) {
+    d = c.update(easy());
+    ++streak;
+  }
+  EXPECT_EQ(d.trigger, AdaptiveTrigger::speed_up);
+  EXPECT_EQ(streak, c.params().speedup_streak);
+  EXPECT_EQ(c.family(), 1);
+  // A single non-easy plan restarts the streak.
+  for (int i = 0; i < c.params().speedup_streak - 1; ++i) c.update(easy());
+  c.update(ok());
+  for (int i = 0; i < c.params().speedup_streak - 1; ++i) EXPECT_NE(c.update(easy()).trigger, AdaptiveTrigger::speed_up);
+  EXPECT_EQ(c.family(), 1);
+}
+
+// Property: with seeded random outcomes, every decision is explained by the window it saw.
+TEST(AdaptiveController, RandomOutcomesEveryDecisionHasItsCause) {
+  std::mt19937_64 rng(7);
+  AdaptiveController c({4, 4}, {5.0, 2.5});
+  c.reset(0, 2);
+  std::vector<OutcomeClass> window;
+  const PlanOutcome options[] = {easy(), ok(), overrun(), failure()};
+  for (int i = 0; i < 5000; ++i) {
+    const PlanOutcome o = options[rng() % 4];
+    const int fam = c.family(), lev = c.level();
+    window.push_back(classify(o, c.params().easy_margin));
+    if (static_cast<int>(window.size()) > c.params().window) window.erase(window.begin());
+    const auto d = c.update(o);
+    const auto n = [&](OutcomeClass k) { return std::count(window.begin(), window.end(), k); };
+    switch (d.trigger) {
+      case AdaptiveTrigger::overrun:
+        EXPECT_GE(n(OutcomeClass::overrun), c.params().overrun_count);
+        EXPECT_EQ(d.to_level, lev - 1);
+        break;
+      case AdaptiveTrigger::failure:
+        EXPECT_GE(n(OutcomeClass::failure), c.params().failure_count);
+        EXPECT_EQ(d.to_level, lev + 1);
+        break;
+      case AdaptiveTrigger::easy:
+        EXPECT_EQ(n(OutcomeClass::easy), c.params().window);
+        EXPECT_EQ(d.to_level, lev + 1);
+        break;
+      case AdaptiveTrigger::slow_down:
+        EXPECT_TRUE(n(OutcomeClass::overrun) >= c.params().overrun_count ||
+                    n(OutcomeClass::failure) >= c.params().failure_count);
+        EXPECT_EQ(d.to_family, fam + 1);
+        break;
+      case AdaptiveTrigger::speed_up: EXPECT_EQ(d.to_family, fam - 1); break;
+      case AdaptiveTrigger::blocked:
+      case AdaptiveTrigger::none: EXPECT_FALSE(d.changed()); break;
+    }
+    if (d.trigger != AdaptiveTrigger::none) window.clear();
+    ASSERT_GE(c.level(), 0);
+    ASSERT_LT(c.level(), c.num_levels(c.family()));
+  }
+}
+
+TEST(AdaptiveController, RejectsBadInput) {
+  EXPECT_THROW(AdaptiveController({}, {}), InvalidArgument);
+  EXPECT_THROW(AdaptiveController({3}, {5.0, 3.0}), InvalidArgument);
+  EXPECT_THROW(AdaptiveController({3, 3}, {3.0, 5.0}), InvalidArgument);
+  EXPECT_THROW(AdaptiveController({0}, {5.0}), InvalidArgument);
+  AdaptiveParams p;
+  p.easy_margin = 1.5;
+  EXPECT_THROW(AdaptiveController({3}, {5.0}, p), InvalidArgument);
+  AdaptiveController c({3}, {5.0});
+  EXPECT_THROW(c.reset(0, 3), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace canopy
