@@ -338,12 +338,18 @@ Lattice parse_lattice(const std::string& data, const std::string& name) {
       counts_ok = false;
     }
   }
+  if (counts_ok && polys) {
+    // Segment records have their own length: walk them (bounded by the file) to find the end.
+    for (std::uint64_t e = 0; e < ne && expected < size; ++e)
+      expected += 1 + 8 + static_cast<std::size_t>(d) * static_cast<unsigned char>(data[expected]) * 8;
+  }
   const std::uint64_t stored = Reader(data, size - kChecksumSize, size, name).u64("checksum");
   if (stored != fnv1a64(data.data(), size - kChecksumSize)) {
-    if (counts_ok && !polys && size != expected + kChecksumSize)
-      throw FormatError(name, "", fmt::format("truncated or padded: {} bytes, the header's counts need {}", size, expected + kChecksumSize));
     if (counts_ok && size < expected + kChecksumSize)
-      throw FormatError(name, "", fmt::format("truncated: {} bytes, the header's counts need at least {}", size, expected + kChecksumSize));
+      throw FormatError(name, "", fmt::format("truncated: {} bytes, the header's counts need {}", size, expected + kChecksumSize));
+    if (counts_ok && size > expected + kChecksumSize)
+      throw FormatError(name, "", fmt::format("{} bytes, the header's counts need {}: extra bytes or corrupt counts", size,
+                                              expected + kChecksumSize));
     throw FormatError(name, "checksum", "checksum mismatch: the file is corrupt (FNV-1a 64 over the payload)");
   }
   if (!header_ok || !h.is_object()) throw FormatError(name, "header", "not a JSON object");
@@ -416,7 +422,8 @@ Lattice parse_lattice(const std::string& data, const std::string& name) {
     for (std::uint64_t e = 0; e < ne; ++e) {
       const int nc = r.u8("segments");
       if (nc < 1 || nc > kMaxCoeffs)
-        throw FormatError(name, "segments", fmt::format("segment {}: {} coefficients per axis (1..{} allowed)", e, nc, kMaxCoeffs));
+        throw FormatError(name, "segments", fmt::format("segment {}: {} coefficients per axis (1..{} allowed): a corrupt record, or counts that disagree with the arrays",
+                                    e, nc, kMaxCoeffs));
       PolySegment s(d, nc, r.f64("segments"));
       for (int a = 0; a < d; ++a)
         for (int k = 0; k < nc; ++k) s.coeff(a, k) = r.f64("segments");
