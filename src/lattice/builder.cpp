@@ -1,0 +1,395 @@
+#include "canopy/lattice/builder.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
+#include "canopy/lattice/sampling.hpp"
+
+namespace canopy {
+
+const char* to_string(BuildStatus::Phase p) {
+  switch (p) {
+    case BuildStatus::Phase::sampling: return "sampling";
+    case BuildStatus::Phase::selection: return "selection";
+    case BuildStatus::Phase::edges: return "edges";
+    case BuildStatus::Phase::done: return "done";
+  }
+  return "?";
+}
+
+std::vector<TileShift> tile_shifts(const LatticeParams& params) {
+  const int d = params.dynamics.dim;
+  std::vector<TileShift> out;
+  if (!params.tiled) {
+    out.push_back({TileOffset{0, 0, 0}, VecX::Zero(d)});
+    return out;
+  }
+  // Lexicographic in (axis 0, axis 1, axis 2): axis 0 most significant.
+  const int n = d == 2 ? 9 : 27;
+  for (int t = 0; t < n; ++t) {
+    TileShift s{TileOffset{0, 0, 0}, VecX::Zero(d)};
+    int r = t;
+    for (int i = d - 1; i >= 0; --i) {
+      s.tile[static_cast<std::size_t>(i)] = static_cast<std::int8_t>(r % 3 - 1);
+      s.shift[i] = 2.0 * params.pmax * (r % 3 - 1);
+      r /= 3;
+    }
+    out.push_back(s);
+  }
+  return out;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// Running best of one sample: to = min C(x, v), from = min C(v, x), sym = min max(C(x, v), C(v, x)).
+struct Score {
+  double to = kInf, from = kInf, sym = kInf;
+};
+
+double value(DispersionKind kind, const Score& s) {
+  switch (kind) {
+    case DispersionKind::to_graph: return s.to;
+    case DispersionKind::symmetric: return s.sym;
+    case DispersionKind::both_ways: return std::max(s.to, s.from);
+  }
+  return kInf;
+}
+
+struct Counters {
+  std::uint64_t solves = 0, pruned = 0;
+};
+
+/// Cost lower bounds: every feasible primitive keeps |v_i| <= vmax, so T >= |dp|_inf / vmax
+/// and C >= rho T; then the solver's own bound.
+struct Bounder {
+  const BvpSolver& solver;
+  double rho_over_vmax;
+  double operator()(const State& a, const State& b) const {
+    const double cheap = rho_over_vmax * (a.pos() - b.pos()).cwiseAbs().maxCoeff();
+    return cheap;
+  }
+  double full(const State& a, const State& b, double cheap) const { return std::max(cheap, solver.lower_bound(a, b)); }
+};
+
+/// Lowers sample x's score with the vertex copies vt (exact: a solve is skipped only when a
+/// lower bound shows it cannot lower the minimum it feeds).
+void update_score(const Bounder& lb, DispersionKind kind, const State& x, const std::vector<State>& vt, Score& s,
+                  Counters& c) {
+  const BvpSolver& solver = lb.solver;
+  for (const State& v : vt) {
+    const double cheap = lb(x, v);  // symmetric in x, v
+    if (kind == DispersionKind::symmetric) {
+      if (cheap >= s.sym) { ++c.pruned; continue; }
+      const double b = std::max(lb.full(x, v, cheap), solver.lower_bound(v, x));
+      if (b >= s.sym) { ++c.pruned; continue; }
+      ++c.solves;
+      const auto r1 = solver.solve(x, v);
+      if (!r1.ok() || r1.cost >= s.sym) continue;
+      ++c.solves;
+      const auto r2 = solver.solve(v, x);
+      if (!r2.ok()) continue;
+      s.sym = std::min(s.sym, std::max(r1.cost, r2.cost));
+      continue;
+    }
+    if (cheap < s.to) {
+      if (lb.full(x, v, cheap) < s.to) {
+        ++c.solves;
+        const auto r = solver.solve(x, v);
+        if (r.ok() && r.cost < s.to) s.to = r.cost;
+      } else {
+        ++c.pruned;
+      }
+    } else {
+      ++c.pruned;
+    }
+    if (kind == DispersionKind::both_ways) {
+      if (cheap < s.from && lb.full(v, x, cheap) < s.from) {
+        ++c.solves;
+        const auto r = solver.solve(v, x);
+        if (r.ok() && r.cost < s.from) s.from = r.cost;
+      } else {
+        ++c.pruned;
+      }
+    }
+  }
+}
+
+std::vector<State> copies(const State& v, const std::vector<TileShift>& shifts) {
+  std::vector<State> out;
+  out.reserve(shifts.size());
+  for (const auto& s : shifts) out.push_back(v.translated(s.shift));
+  return out;
+}
+
+struct Worst {
+  double score = -1;
+  std::size_t index = static_cast<std::size_t>(-1);
+  Counters counters;
+};
+
+Worst combine(const Worst& a, const Worst& b) {
+  Worst w = (b.score > a.score || (b.score == a.score && b.index < a.index)) ? b : a;
+  w.counters.solves = a.counters.solves + b.counters.solves;
+  w.counters.pruned = a.counters.pruned + b.counters.pruned;
+  return w;
+}
+
+bool tile_is_zero(const TileOffset& t) { return t[0] == 0 && t[1] == 0 && t[2] == 0; }
+
+}  // namespace
+
+std::vector<double> coverage_costs(const LatticeParams& params, const std::vector<State>& vertices,
+                                   const std::vector<State>& samples) {
+  const BvpSolver solver(params.dynamics, params.bvp_options());
+  const Bounder lb{solver, params.rho / params.dynamics.limits.vmax};
+  const auto shifts = tile_shifts(params);
+  std::vector<std::vector<State>> vt;
+  vt.reserve(vertices.size());
+  for (const auto& v : vertices) vt.push_back(copies(v, shifts));
+  std::vector<double> out(samples.size(), kInf);
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, samples.size(), 16), [&](const tbb::blocked_range<std::size_t>& r) {
+    Counters c;
+    for (std::size_t i = r.begin(); i != r.end(); ++i) {
+      Score s;
+      bool is_vertex = false;
+      for (const auto& v : vertices)
+        if (v == samples[i]) is_vertex = true;
+      if (is_vertex) {
+        out[i] = 0;
+        continue;
+      }
+      for (const auto& copies_of_v : vt) update_score(lb, params.dispersion, samples[i], copies_of_v, s, c);
+      out[i] = value(params.dispersion, s);
+    }
+  });
+  return out;
+}
+
+BuildResult build_lattice_with_report(const BuildConfig& cfg, const BuildProgress& progress) {
+  cfg.validate();
+  const auto t0 = Clock::now();
+  BuildResult result;
+  BuildReport& rep = result.report;
+  Lattice& lat = result.lattice;
+  LatticeParams params = cfg.params;
+  if (params.software_version.empty()) params.software_version = "canopy";
+  const auto& dyn = params.dynamics;
+  const BvpSolver solver(dyn, params.bvp_options());
+  const Bounder lb{solver, params.rho / dyn.limits.vmax};
+  const auto report = [&](BuildStatus::Phase phase, std::size_t done, std::size_t total, double disp) {
+    if (progress.callback) progress.callback(BuildStatus{phase, done, total, disp, seconds_since(t0)});
+  };
+
+  // 1. Dense viable samples.
+  report(BuildStatus::Phase::sampling, 0, params.samples, kInf);
+  const DenseSamples ds = dense_samples(params, solver, params.samples, params.seed);
+  const std::vector<State>& samples = ds.states;
+  rep.samples = samples.size();
+  rep.candidates = ds.candidates;
+  rep.samples_excluded = ds.excluded;
+  rep.sampling_s = seconds_since(t0);
+
+  // 2. Greedy farthest-point selection; one pass over the samples per vertex.
+  const auto t1 = Clock::now();
+  const auto shifts = tile_shifts(params);
+  const std::size_t n = samples.size();
+  const std::size_t m = cfg.max_vertices;
+  std::vector<Score> score(n);
+  std::vector<std::uint8_t> chosen(n, 0);
+  std::vector<State> vertices;
+  vertices.reserve(m);
+  std::vector<double> disp;
+  disp.reserve(m);
+  const auto add_vertex = [&](const State& v) -> Worst {
+    vertices.push_back(v);
+    const auto vt = copies(v, shifts);
+    const Worst w = tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, n, 64), Worst{},
+        [&](const tbb::blocked_range<std::size_t>& r, Worst acc) {
+          for (std::size_t i = r.begin(); i != r.end(); ++i) {
+            if (chosen[i]) continue;
+            update_score(lb, params.dispersion, samples[i], vt, score[i], acc.counters);
+            const double val = value(params.dispersion, score[i]);
+            if (val > acc.score || (val == acc.score && i < acc.index)) {
+              acc.score = val;
+              acc.index = i;
+            }
+          }
+          return acc;
+        },
+        combine);
+    rep.selection_solves += w.counters.solves;
+    rep.selection_pruned += w.counters.pruned;
+    disp.push_back(w.index < n ? w.score : 0.0);
+    report(BuildStatus::Phase::selection, vertices.size(), m, disp.back());
+    return w;
+  };
+  Worst w = add_vertex(State(dyn.dim, dyn.order));
+  while (vertices.size() < m && w.index < n) {
+    chosen[w.index] = 1;
+    score[w.index] = Score{0, 0, 0};
+    w = add_vertex(samples[w.index]);
+  }
+  rep.selection_s = seconds_since(t1);
+  rep.vertices = vertices.size();
+  for (std::size_t k = 0; k < disp.size(); ++k)
+    if (std::isfinite(disp[k])) {
+      rep.first_finite = k + 1;
+      break;
+    }
+
+  // 3. Edges: every i (tile 0) -> j (tile t) with cost <= edge_factor x the dispersion of the
+  // smallest finite prefix containing both. Computed from scratch (no selection pruning).
+  const auto t2 = Clock::now();
+  const std::size_t mv = vertices.size();
+  std::vector<double> threshold(mv + 1, -1.0);  // by prefix size k = max(i, j) + 1
+  for (std::size_t k = 1; k <= mv; ++k) {
+    const std::size_t kk = std::max(k, rep.first_finite);
+    threshold[k] = rep.first_finite == 0 ? -1.0 : params.edge_factor * disp[kk - 1];
+  }
+  std::vector<std::vector<StoredEdge>> rows(mv);
+  std::vector<std::vector<PolySegment>> row_segments(mv);
+  std::atomic<std::uint64_t> edge_solves{0};
+  const std::size_t chunk = 32;
+  for (std::size_t c0 = 0; c0 < mv; c0 += chunk) {
+    const std::size_t c1 = std::min(mv, c0 + chunk);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(c0, c1, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      std::uint64_t solves = 0;
+      PolySegment seg;
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        const State& a = vertices[i];
+        for (std::size_t j = 0; j < mv; ++j) {
+          const double thr = threshold[std::max(i, j) + 1];
+          if (thr < 0) continue;
+          for (const auto& s : shifts) {
+            if (j == i && tile_is_zero(s.tile)) continue;
+            const State b = vertices[j].translated(s.shift);
+            const double cheap = lb(a, b);
+            if (cheap > thr || solver.lower_bound(a, b) > thr) continue;
+            ++solves;
+            const auto res = solver.solve(a, b, seg);
+            if (!res.ok() || res.cost > thr) continue;
+            rows[i].push_back(StoredEdge{static_cast<std::uint32_t>(i), static_cast<std::uint32_t>(j), s.tile,
+                                         res.cost, res.duration});
+            if (cfg.store_polynomials) row_segments[i].push_back(seg);
+          }
+        }
+      }
+      edge_solves += solves;
+    });
+    report(BuildStatus::Phase::edges, c1, mv, disp.back());
+  }
+  rep.edge_solves = edge_solves.load();
+  for (std::size_t i = 0; i < mv; ++i) {
+    lat.edges.insert(lat.edges.end(), rows[i].begin(), rows[i].end());
+    if (cfg.store_polynomials) lat.segments.insert(lat.segments.end(), row_segments[i].begin(), row_segments[i].end());
+  }
+  rep.edges = lat.edges.size();
+
+  // 4. Feasibility of vertex pairs (diagnostic).
+  {
+    const std::size_t stride = std::max<std::size_t>(1, (mv + 999) / 1000);
+    std::vector<std::size_t> from_ids;
+    for (std::size_t i = 0; i < mv; i += stride) from_ids.push_back(i);
+    std::vector<TileShift> order = shifts;  // nearest copies first
+    std::stable_sort(order.begin(), order.end(), [](const TileShift& x, const TileShift& y) {
+      return x.shift.cwiseAbs().sum() < y.shift.cwiseAbs().sum();
+    });
+    std::atomic<std::uint64_t> checked{0}, bad0{0}, bad_any{0};
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, from_ids.size(), 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      std::uint64_t c = 0, b0 = 0, ba = 0;
+      for (std::size_t ii = r.begin(); ii != r.end(); ++ii) {
+        const std::size_t i = from_ids[ii];
+        for (std::size_t j = 0; j < mv; ++j) {
+          if (j == i) continue;
+          ++c;
+          const bool zero_ok = solver.solve(vertices[i], vertices[j]).ok();
+          bool any = zero_ok;
+          for (std::size_t t = 0; t < order.size() && !any; ++t)
+            if (!tile_is_zero(order[t].tile)) any = solver.solve(vertices[i], vertices[j].translated(order[t].shift)).ok();
+          if (!zero_ok) ++b0;
+          if (!any) ++ba;
+        }
+      }
+      checked += c;
+      bad0 += b0;
+      bad_any += ba;
+    });
+    rep.pairs_checked = checked.load();
+    if (rep.pairs_checked > 0) {
+      rep.infeasible_pair_fraction = static_cast<double>(bad0.load()) / static_cast<double>(rep.pairs_checked);
+      rep.infeasible_pair_fraction_any_tile =
+          static_cast<double>(bad_any.load()) / static_cast<double>(rep.pairs_checked);
+    }
+  }
+  rep.edges_s = seconds_since(t2);
+
+  lat.params = params;
+  lat.params.samples = samples.size();
+  lat.vertices = std::move(vertices);
+  lat.dispersion_list = std::move(disp);
+  lat.family = cfg.family;
+  for (auto& f : lat.family) f = std::min<std::uint32_t>(f, static_cast<std::uint32_t>(lat.vertices.size()));
+  lat.family.erase(std::unique(lat.family.begin(), lat.family.end()), lat.family.end());
+
+  // 5. Per-member edge statistics.
+  std::vector<std::size_t> sizes(lat.family.begin(), lat.family.end());
+  if (sizes.empty() || sizes.back() != lat.vertices.size()) sizes.push_back(lat.vertices.size());
+  for (const std::size_t k : sizes) {
+    MemberReport mr;
+    mr.vertices = k;
+    mr.dispersion = lat.dispersion_list[k - 1];
+    std::vector<std::uint8_t> has_out(k, 0), has_in(k, 0);
+    const double thr = params.edge_factor * mr.dispersion;
+    for (const auto& e : lat.edges)
+      if (e.from < k && e.to < k && e.cost <= thr) {
+        ++mr.edges;
+        has_out[e.from] = 1;
+        has_in[e.to] = 1;
+      }
+    for (std::size_t i = 0; i < k; ++i) {
+      mr.without_out_edges += has_out[i] ? 0 : 1;
+      mr.without_in_edges += has_in[i] ? 0 : 1;
+    }
+    rep.members.push_back(mr);
+  }
+  rep.total_s = seconds_since(t0);
+  report(BuildStatus::Phase::done, lat.vertices.size(), lat.vertices.size(), lat.dispersion_list.back());
+  return result;
+}
+
+Lattice build_lattice(const BuildConfig& cfg, const BuildProgress& progress) {
+  return build_lattice_with_report(cfg, progress).lattice;
+}
+
+DispersionEstimate estimate_dispersion(const Lattice& lattice, std::size_t k, std::uint64_t samples,
+                                       std::uint64_t seed) {
+  if (k < 1 || k > lattice.vertices.size())
+    throw InvalidArgument(fmt::format("--vertices {} is outside 1..{}", k, lattice.vertices.size()));
+  if (samples == 0) throw InvalidArgument("the fresh-sample estimate needs at least one sample");
+  const auto& params = lattice.params;
+  const BvpSolver solver(params.dynamics, params.bvp_options());
+  const DenseSamples ds = dense_samples(params, solver, samples, seed);
+  const std::vector<State> vertices(lattice.vertices.begin(), lattice.vertices.begin() + static_cast<std::ptrdiff_t>(k));
+  const auto cost = coverage_costs(params, vertices, ds.states);
+  DispersionEstimate est;
+  est.vertices = k;
+  est.samples = ds.states.size();
+  est.candidates = ds.candidates;
+  est.excluded = ds.excluded;
+  est.dispersion = cost.empty() ? 0.0 : *std::max_element(cost.begin(), cost.end());
+  est.recorded_dispersion = k <= lattice.dispersion_list.size() ? lattice.dispersion_list[k - 1] : kInf;
+  est.ratio = est.dispersion / est.recorded_dispersion;
+  return est;
+}
+
+}  // namespace canopy
