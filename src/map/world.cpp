@@ -1,0 +1,318 @@
+#include "canopy/map/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+#include "yaml_util.hpp"
+
+namespace canopy {
+
+using namespace map_detail;
+
+void World::validate() const {
+  if (dim != 2 && dim != 3) throw InvalidArgument(fmt::format("world dimension must be 2 or 3, got {}", dim));
+  if (lower.size() != dim || upper.size() != dim)
+    throw InvalidArgument(fmt::format("world bounds must have {} values", dim));
+  if (!lower.allFinite() || !upper.allFinite()) throw InvalidArgument("world bounds must be finite");
+  for (int i = 0; i < dim; ++i)
+    if (!(lower[i] < upper[i]))
+      throw InvalidArgument(fmt::format("world bounds are empty on axis {} ({} >= {})", i, lower[i], upper[i]));
+  for (std::size_t i = 0; i < trees.size(); ++i) {
+    const auto& t = trees[i];
+    if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.radius) || !(t.radius > 0))
+      throw InvalidArgument(fmt::format("tree {} must have finite x, y and a positive radius", i));
+  }
+  for (std::size_t i = 0; i < boxes.size(); ++i) {
+    const auto& b = boxes[i];
+    if (b.lower.size() != dim || b.upper.size() != dim)
+      throw InvalidArgument(fmt::format("box {} must have {} values in lower and upper", i, dim));
+    if (!b.lower.allFinite() || !b.upper.allFinite()) throw InvalidArgument(fmt::format("box {} is not finite", i));
+    for (int k = 0; k < dim; ++k)
+      if (!(b.lower[k] <= b.upper[k])) throw InvalidArgument(fmt::format("box {} has lower > upper on axis {}", i, k));
+  }
+  for (const auto* p : {&start, &goal})
+    if (p->has_value() && ((*p)->size() != dim || !(*p)->allFinite()))
+      throw InvalidArgument(fmt::format("world {} must have {} finite values", p == &start ? "start" : "goal", dim));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Statistics
+
+ForestStats forest_stats(const std::vector<Cylinder>& trees, double area) {
+  ForestStats s;
+  s.trees = trees.size();
+  s.area = area;
+  s.density = area > 0 ? static_cast<double>(trees.size()) / area : 0;
+  if (trees.empty()) return s;
+  double rsum = 0;
+  for (const auto& t : trees) rsum += t.radius;
+  s.mean_radius = rsum / static_cast<double>(trees.size());
+  s.mean_free_path = 1.0 / (s.density * 2.0 * s.mean_radius);
+  if (trees.size() < 2) return s;
+  // Nearest centre by a sweep over x-sorted trees: stop when |dx| exceeds the best so far.
+  std::vector<std::size_t> order(trees.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return trees[a].x < trees[b].x || (trees[a].x == trees[b].x && trees[a].y < trees[b].y);
+  });
+  double gap_sum = 0;
+  const std::size_t n = order.size();
+  for (std::size_t oi = 0; oi < n; ++oi) {
+    const Cylinder& a = trees[order[oi]];
+    double best2 = kInf;
+    std::size_t best = n;
+    for (std::size_t oj = oi + 1; oj < n; ++oj) {
+      const Cylinder& b = trees[order[oj]];
+      const double dx = b.x - a.x;
+      if (dx * dx >= best2) break;
+      const double d2 = dx * dx + (b.y - a.y) * (b.y - a.y);
+      if (d2 < best2) best2 = d2, best = order[oj];
+    }
+    for (std::size_t oj = oi; oj-- > 0;) {
+      const Cylinder& b = trees[order[oj]];
+      const double dx = a.x - b.x;
+      if (dx * dx >= best2) break;
+      const double d2 = dx * dx + (b.y - a.y) * (b.y - a.y);
+      if (d2 < best2) best2 = d2, best = order[oj];
+    }
+    gap_sum += std::sqrt(best2) - a.radius - trees[best].radius;
+  }
+  s.corridor_width = gap_sum / static_cast<double>(n);
+  return s;
+}
+
+ForestStats forest_stats(const World& world, double x_min, double x_max) {
+  std::vector<Cylinder> in;
+  for (const auto& t : world.trees)
+    if (t.x >= x_min && t.x < x_max) in.push_back(t);
+  const double height = world.upper[1] - world.lower[1];
+  return forest_stats(in, std::max(0.0, x_max - x_min) * height);
+}
+
+ForestStats forest_stats(const World& world) {
+  const double area = (world.upper[0] - world.lower[0]) * (world.upper[1] - world.lower[1]);
+  return forest_stats(world.trees, area);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Geometry
+
+double obstacle_distance(const World& world, const VecX& p) {
+  double best = kInf;
+  for (const auto& t : world.trees) best = std::min(best, std::hypot(p[0] - t.x, p[1] - t.y) - t.radius);
+  for (const auto& b : world.boxes) {
+    double out2 = 0, in = kInf;
+    for (int k = 0; k < world.dim; ++k) {
+      const double below = b.lower[k] - p[k], above = p[k] - b.upper[k];
+      const double e = std::max(below, above);
+      if (e > 0) out2 += e * e;
+      in = std::min(in, -e);
+    }
+    best = std::min(best, out2 > 0 ? std::sqrt(out2) : -in);
+  }
+  return best;
+}
+
+bool world_collides(const World& world, const VecX& p, double radius) {
+  if (p.size() != world.dim || !p.allFinite()) return true;
+  for (int k = 0; k < world.dim; ++k)
+    if (p[k] < world.lower[k] || p[k] > world.upper[k]) return true;
+  return obstacle_distance(world, p) < radius;
+}
+
+OccupancyGrid rasterize(const World& world, double resolution) {
+  world.validate();
+  if (!(resolution > 0) || !std::isfinite(resolution))
+    throw InvalidArgument(fmt::format("rasterize: resolution must be positive, got {}", resolution));
+  const int dim = world.dim;
+  CellIndex size{1, 1, 1};
+  for (int k = 0; k < dim; ++k) {
+    const double cells = (world.upper[k] - world.lower[k]) / resolution;
+    if (cells > 1e8) throw InvalidArgument(fmt::format("rasterize: {} cells on axis {} is too many", cells, k));
+    size[k] = std::max(1, static_cast<int>(std::ceil(cells * (1 - 1e-9))));
+  }
+  OccupancyGrid grid(dim, world.lower, resolution, size, Cell::free);
+  const VecX& o = world.lower;
+  const double res = resolution;
+  auto cell_lo = [&](int k, int i) { return o[k] + i * res; };
+  auto cell_hi = [&](int k, int i) { return o[k] + (i + 1) * res; };
+  auto range = [&](int k, double lo, double hi, int& a, int& b) {
+    a = std::max(0, static_cast<int>(std::floor((lo - o[k]) / res)) - 1);
+    b = std::min(size[k] - 1, static_cast<int>(std::floor((hi - o[k]) / res)) + 1);
+  };
+  const int nz = dim == 3 ? size[2] : 1;
+  for (const auto& t : world.trees) {
+    int i0, i1, j0, j1;
+    range(0, t.x - t.radius, t.x + t.radius, i0, i1);
+    range(1, t.y - t.radius, t.y + t.radius, j0, j1);
+    for (int j = j0; j <= j1; ++j) {
+      const double dy = std::max({cell_lo(1, j) - t.y, t.y - cell_hi(1, j), 0.0});
+      for (int i = i0; i <= i1; ++i) {
+        const double dx = std::max({cell_lo(0, i) - t.x, t.x - cell_hi(0, i), 0.0});
+        if (dx * dx + dy * dy > t.radius * t.radius) continue;
+        for (int k = 0; k < nz; ++k) grid.set({i, j, k}, Cell::occupied);
+      }
+    }
+  }
+  for (const auto& b : world.boxes) {
+    int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    bool empty = false;
+    for (int k = 0; k < dim; ++k) {
+      range(k, b.lower[k], b.upper[k], lo[k], hi[k]);
+      while (lo[k] <= hi[k] && cell_hi(k, lo[k]) < b.lower[k]) ++lo[k];
+      while (hi[k] >= lo[k] && cell_lo(k, hi[k]) > b.upper[k]) --hi[k];
+      empty = empty || lo[k] > hi[k];
+    }
+    if (empty) continue;
+    for (int k = lo[2]; k <= hi[2]; ++k)
+      for (int j = lo[1]; j <= hi[1]; ++j)
+        for (int i = lo[0]; i <= hi[0]; ++i) grid.set({i, j, k}, Cell::occupied);
+  }
+  // Cells reaching beyond `upper` are partly outside the world.
+  for (int k = 0; k < dim; ++k) {
+    const int last = size[k] - 1;
+    if (cell_hi(k, last) <= world.upper[k] + 1e-9 * res) continue;
+    for (std::size_t idx = 0; idx < grid.num_cells(); ++idx)
+      if (grid.unlinear(idx)[k] == last) grid.cells()[idx] = static_cast<std::uint8_t>(Cell::occupied);
+  }
+  return grid;
+}
+
+// ---------------------------------------------------------------------------------------------
+// File format
+
+namespace {
+
+void read_stats(const YAML::Node& n, const std::string& file, const std::string& field, ForestStats& s) {
+  check_keys(n, {"x_min", "x_max", "trees", "area", "density", "mean_radius", "mean_free_path", "corridor_width"}, file,
+             field);
+  const long long trees = as_integer(n["trees"], file, field + ".trees");
+  if (trees < 0) throw FormatError(file, field + ".trees", "must be >= 0");
+  s.trees = static_cast<std::size_t>(trees);
+  s.area = as_nonnegative(n["area"], file, field + ".area");
+  s.density = as_nonnegative(n["density"], file, field + ".density");
+  s.mean_radius = as_nonnegative(n["mean_radius"], file, field + ".mean_radius");
+  s.mean_free_path = as_double(n["mean_free_path"], file, field + ".mean_free_path");
+  s.corridor_width = as_double(n["corridor_width"], file, field + ".corridor_width");
+}
+
+std::string stats_fields(const ForestStats& s) {
+  return fmt::format("trees: {}, area: {}, density: {}, mean_radius: {}, mean_free_path: {}, corridor_width: {}", s.trees,
+                     num(s.area), num(s.density), num(s.mean_radius), num(s.mean_free_path), num(s.corridor_width));
+}
+
+}  // namespace
+
+World parse_world(const std::string& text, const std::string& file) {
+  const YAML::Node root = load_yaml_text(text, file);
+  if (!root.IsMap()) throw FormatError(file, "", "a canopy world must be a YAML mapping");
+  check_keys(root, {"format", "dim", "bounds", "start", "goal", "seed", "trees", "boxes", "regions", "stats", "generator"},
+             file, "");
+  if (root["format"] && as_string(root["format"], file, "format") != "canopy_world")
+    throw FormatError(file, "format", fmt::format("expected 'canopy_world', got '{}'", root["format"].Scalar()));
+  World w;
+  const long long dim = as_integer(root["dim"], file, "dim");
+  if (dim != 2 && dim != 3) throw FormatError(file, "dim", fmt::format("must be 2 or 3, got {}", dim));
+  w.dim = static_cast<int>(dim);
+  const YAML::Node bounds = root["bounds"];
+  if (!bounds) throw FormatError(file, "bounds", "missing");
+  if (!bounds.IsMap()) throw FormatError(file, "bounds", "must be a mapping with lower and upper");
+  check_keys(bounds, {"lower", "upper"}, file, "bounds");
+  w.lower = as_vector(bounds["lower"], file, "bounds.lower", w.dim);
+  w.upper = as_vector(bounds["upper"], file, "bounds.upper", w.dim);
+  for (int k = 0; k < w.dim; ++k)
+    if (!(w.lower[k] < w.upper[k]))
+      throw FormatError(file, "bounds", fmt::format("lower must be below upper on axis {} ({} >= {})", k, w.lower[k], w.upper[k]));
+  if (root["start"] && !root["start"].IsNull()) w.start = as_vector(root["start"], file, "start", w.dim);
+  if (root["goal"] && !root["goal"].IsNull()) w.goal = as_vector(root["goal"], file, "goal", w.dim);
+  if (root["seed"]) w.seed = as_seed(root["seed"], file, "seed");
+  if (const YAML::Node trees = root["trees"]; trees && !trees.IsNull()) {
+    if (!trees.IsSequence()) throw FormatError(file, "trees", "must be a list of [x, y, radius]");
+    w.trees.reserve(trees.size());
+    for (std::size_t i = 0; i < trees.size(); ++i) {
+      const std::string f = fmt::format("trees[{}]", i);
+      const VecX t = as_vector(trees[i], file, f, 3);
+      if (!(t[2] > 0)) throw FormatError(file, f, fmt::format("radius must be positive, got {}", t[2]));
+      w.trees.push_back({t[0], t[1], t[2]});
+    }
+  }
+  if (const YAML::Node boxes = root["boxes"]; boxes && !boxes.IsNull()) {
+    if (!boxes.IsSequence()) throw FormatError(file, "boxes", "must be a list of {lower, upper}");
+    for (std::size_t i = 0; i < boxes.size(); ++i) {
+      const std::string f = fmt::format("boxes[{}]", i);
+      if (!boxes[i].IsMap()) throw FormatError(file, f, "must be a mapping with lower and upper");
+      check_keys(boxes[i], {"lower", "upper"}, file, f);
+      Box b{as_vector(boxes[i]["lower"], file, f + ".lower", w.dim), as_vector(boxes[i]["upper"], file, f + ".upper", w.dim)};
+      for (int k = 0; k < w.dim; ++k)
+        if (!(b.lower[k] <= b.upper[k])) throw FormatError(file, f, fmt::format("lower > upper on axis {}", k));
+      w.boxes.push_back(std::move(b));
+    }
+  }
+  if (const YAML::Node regions = root["regions"]; regions && !regions.IsNull()) {
+    if (!regions.IsSequence()) throw FormatError(file, "regions", "must be a list");
+    for (std::size_t i = 0; i < regions.size(); ++i) {
+      const std::string f = fmt::format("regions[{}]", i);
+      if (!regions[i].IsMap()) throw FormatError(file, f, "must be a mapping");
+      RegionStats r;
+      r.x_min = as_finite(regions[i]["x_min"], file, f + ".x_min");
+      r.x_max = as_finite(regions[i]["x_max"], file, f + ".x_max");
+      read_stats(regions[i], file, f, r.stats);
+      w.regions.push_back(r);
+    }
+  }
+  if (const YAML::Node g = root["generator"]; g && !g.IsNull()) {
+    if (!g.IsScalar()) throw FormatError(file, "generator", "must be the generator config as a literal block (|)");
+    w.generator = g.Scalar();
+  }
+  return w;
+}
+
+World read_world(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path, "", "cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_world(ss.str(), path);
+}
+
+std::string world_to_yaml(const World& w) {
+  w.validate();
+  std::string s = "# canopy world (docs/formats.md)\nformat: canopy_world\n";
+  s += fmt::format("dim: {}\nbounds:\n  lower: {}\n  upper: {}\n", w.dim, vec(w.lower), vec(w.upper));
+  if (w.start) s += fmt::format("start: {}\n", vec(*w.start));
+  if (w.goal) s += fmt::format("goal: {}\n", vec(*w.goal));
+  s += fmt::format("seed: {}\n", w.seed);
+  s += "trees:  # [x, y, radius]\n";
+  if (w.trees.empty()) s.replace(s.size() - 1, 1, "\n  []\n");
+  for (const auto& t : w.trees) s += fmt::format("  - [{}, {}, {}]\n", num(t.x), num(t.y), num(t.radius));
+  s += "boxes:";
+  s += w.boxes.empty() ? " []\n" : "\n";
+  for (const auto& b : w.boxes) s += fmt::format("  - {{lower: {}, upper: {}}}\n", vec(b.lower), vec(b.upper));
+  if (!w.regions.empty()) {
+    s += "regions:  # measured by the generator\n";
+    for (const auto& r : w.regions)
+      s += fmt::format("  - {{x_min: {}, x_max: {}, {}}}\n", num(r.x_min), num(r.x_max), stats_fields(r.stats));
+  }
+  s += fmt::format("stats: {{{}}}  # whole world, informative (not read back)\n", stats_fields(forest_stats(w)));
+  if (!w.generator.empty()) {
+    s += "generator: |\n";
+    std::istringstream lines(w.generator);
+    std::string line;
+    while (std::getline(lines, line)) s += line.empty() ? "\n" : "  " + line + "\n";
+  }
+  return s;
+}
+
+void write_world(const World& world, const std::string& path) {
+  const std::string text = world_to_yaml(world);
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw Error(fmt::format("{}: cannot open for writing", path));
+  out << text;
+  if (!out) throw Error(fmt::format("{}: write failed", path));
+}
+
+}  // namespace canopy
