@@ -1,0 +1,87 @@
+#pragma once
+/// @file The global planner of the mission loop: a shortest path on a coarse grid of the
+/// known map (unknown space counted as free), by jump point search or plain A*.
+///
+/// Moves: 8-connected in 2D, 26-connected in 3D, without corner cutting (a diagonal move is
+/// allowed only when every cell it sweeps — each sub-move of its components — is free);
+/// step costs 1, sqrt 2, sqrt 3 cells. Jump point search (Harabor and Grastien 2011, the
+/// no-corner-cutting variant) is implemented for 2D and returns the same path lengths as A*
+/// under these move rules; in 3D `jps` runs A* (docs/architecture.md, "Global planner").
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "canopy/map/occupancy_grid.hpp"
+
+namespace canopy {
+
+enum class GridSearch : std::uint8_t { jps, astar, dijkstra };
+const char* to_string(GridSearch g);
+/// "jps" | "astar" | "dijkstra"; throws InvalidArgument otherwise.
+GridSearch parse_grid_search(const std::string& s);
+
+/// A binary grid: blocked[i + nx * (j + ny * k)] != 0 blocks a cell.
+struct BinaryGrid {
+  int dim = 2;
+  CellIndex size{0, 0, 1};
+  std::vector<std::uint8_t> blocked;
+  bool in_bounds(const CellIndex& c) const {
+    for (int a = 0; a < 3; ++a)
+      if (c[a] < 0 || c[a] >= size[a]) return false;
+    return true;
+  }
+  std::size_t linear(const CellIndex& c) const {
+    return static_cast<std::size_t>(c[0]) +
+           static_cast<std::size_t>(size[0]) * (static_cast<std::size_t>(c[1]) + static_cast<std::size_t>(size[1]) * c[2]);
+  }
+  /// Outside the grid counts as blocked.
+  bool free(const CellIndex& c) const { return in_bounds(c) && blocked[linear(c)] == 0; }
+};
+
+struct GridPath {
+  bool found = false;
+  std::vector<CellIndex> cells;  ///< start, turning/jump points, ..., goal (consecutive ones joined by straight or diagonal runs)
+  double length = kInf;          ///< in cells
+  std::uint64_t expansions = 0;
+};
+
+/// Shortest path between two free cells; not found when either is blocked or no path exists.
+GridPath grid_search(const BinaryGrid& grid, const CellIndex& start, const CellIndex& goal, GridSearch algorithm);
+
+/// Every cell of a path in order (the runs between its points expanded), for validation.
+std::vector<CellIndex> expand_path(const std::vector<CellIndex>& points);
+
+struct GlobalPlannerOptions {
+  double resolution = 0.5;        ///< coarse cell size [m]
+  GridSearch algorithm = GridSearch::jps;
+  double replan_period = 1.0;     ///< [s]; also replanned at once when the path becomes blocked
+  void validate() const;
+};
+
+/// Path in world coordinates from the robot to the mission goal on the coarse known map.
+struct GlobalPath {
+  bool found = false;
+  std::vector<VecX> waypoints;  ///< robot position, ..., goal position
+  double length = kInf;         ///< [m]
+  std::uint64_t expansions = 0;
+};
+
+class GlobalPlanner {
+ public:
+  explicit GlobalPlanner(GlobalPlannerOptions options = {});
+  const GlobalPlannerOptions& options() const { return opt_; }
+
+  /// The coarse grid of `known`: a coarse cell is blocked when any known cell in it is
+  /// occupied (unknown and free cells count as free).
+  BinaryGrid coarse(const OccupancyGrid& known) const;
+  /// Plans from `from` to `goal` on coarse(known). The start cell is always treated as free;
+  /// a blocked goal cell is replaced by the nearest free coarse cell (breadth-first).
+  GlobalPath plan(const OccupancyGrid& known, const VecX& from, const VecX& goal);
+  /// True when a straight run of the last path crosses a coarse cell that is now blocked.
+  bool blocked(const OccupancyGrid& known, const GlobalPath& path) const;
+
+ private:
+  GlobalPlannerOptions opt_;
+};
+
+}  // namespace canopy

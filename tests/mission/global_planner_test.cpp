@@ -1,0 +1,140 @@
+// Global planner: jump point search against A* and Dijkstra on seeded random grids.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "canopy/core/error.hpp"
+#include "canopy/mission/global_planner.hpp"
+
+namespace canopy {
+namespace {
+
+BinaryGrid random_grid(int dim, int n, double fill, std::mt19937_64& rng) {
+  BinaryGrid g;
+  g.dim = dim;
+  g.size = {n, n, dim == 3 ? n / 2 : 1};
+  g.blocked.resize(static_cast<std::size_t>(g.size[0]) * g.size[1] * g.size[2]);
+  std::bernoulli_distribution b(fill);
+  for (auto& c : g.blocked) c = b(rng) ? 1 : 0;
+  return g;
+}
+
+/// Every consecutive pair of expanded cells is one allowed move; returns its length.
+double validate_path(const BinaryGrid& g, const GridPath& p) {
+  const auto cells = expand_path(p.cells);
+  double len = 0;
+  for (std::size_t i = 0; i < cells.size(); ++i) {
+    EXPECT_TRUE(g.free(cells[i]));
+    if (i == 0) continue;
+    int nz = 0;
+    for (int a = 0; a < 3; ++a) {
+      const int d = cells[i][a] - cells[i - 1][a];
+      EXPECT_LE(std::abs(d), 1);
+      nz += d != 0;
+      // No corner cutting: every sub-move cell is free.
+      if (d != 0) {
+        CellIndex side = cells[i - 1];
+        side[a] += d;
+        EXPECT_TRUE(g.free(side));
+      }
+    }
+    len += std::sqrt(static_cast<double>(nz));
+  }
+  return len;
+}
+
+TEST(GridSearch, JpsMatchesAstarAndDijkstraOnRandom2DGrids) {
+  std::mt19937_64 rng(11);
+  int solved = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double fill = 0.05 + 0.35 * (trial % 7) / 6.0;
+    const BinaryGrid g = random_grid(2, 20 + trial % 40, fill, rng);
+    std::uniform_int_distribution<int> u(0, g.size[0] - 1);
+    CellIndex s{u(rng), u(rng), 0}, t{u(rng), u(rng), 0};
+    const GridPath d = grid_search(g, s, t, GridSearch::dijkstra);
+    const GridPath a = grid_search(g, s, t, GridSearch::astar);
+    const GridPath j = grid_search(g, s, t, GridSearch::jps);
+    ASSERT_EQ(d.found, a.found) << trial;
+    ASSERT_EQ(d.found, j.found) << trial;
+    if (!d.found) continue;
+    ++solved;
+    EXPECT_NEAR(a.length, d.length, 1e-9) << trial;
+    EXPECT_NEAR(j.length, d.length, 1e-9) << trial;
+    EXPECT_NEAR(validate_path(g, j), j.length, 1e-9) << trial;
+    EXPECT_NEAR(validate_path(g, a), a.length, 1e-9) << trial;
+    EXPECT_EQ(j.cells.front(), s);
+    EXPECT_EQ(j.cells.back(), t);
+    EXPECT_LE(j.expansions, d.expansions);
+  }
+  EXPECT_GT(solved, 150);
+}
+
+TEST(GridSearch, AstarMatchesDijkstraIn3D) {
+  std::mt19937_64 rng(5);
+  for (int trial = 0; trial < 40; ++trial) {
+    const BinaryGrid g = random_grid(3, 12 + trial % 8, 0.25, rng);
+    std::uniform_int_distribution<int> u(0, g.size[2] - 1);
+    CellIndex s{u(rng), u(rng), u(rng)}, t{u(rng) * 2, u(rng) * 2, u(rng)};
+    const GridPath d = grid_search(g, s, t, GridSearch::dijkstra);
+    const GridPath j = grid_search(g, s, t, GridSearch::jps);
+    ASSERT_EQ(d.found, j.found);
+    if (d.found) {
+      EXPECT_NEAR(j.length, d.length, 1e-9);
+      EXPECT_NEAR(validate_path(g, j), j.length, 1e-9);
+    }
+  }
+}
+
+TEST(GridSearch, KnownAnswers) {
+  BinaryGrid g;
+  g.size = {10, 10, 1};
+  g.blocked.assign(100, 0);
+  // Open grid: the octile distance.
+  auto p = grid_search(g, {0, 0, 0}, {9, 4, 0}, GridSearch::jps);
+  ASSERT_TRUE(p.found);
+  EXPECT_NEAR(p.length, 4 * std::sqrt(2.0) + 5, 1e-12);
+  // A wall at x = 5 with a gap at y = 9.
+  for (int y = 0; y < 9; ++y) g.blocked[5 + 10 * y] = 1;
+  p = grid_search(g, {0, 0, 0}, {9, 0, 0}, GridSearch::jps);
+  ASSERT_TRUE(p.found);
+  const auto d = grid_search(g, {0, 0, 0}, {9, 0, 0}, GridSearch::dijkstra);
+  EXPECT_NEAR(p.length, d.length, 1e-12);
+  // Closing the gap: no path; a blocked goal: no path.
+  g.blocked[5 + 90] = 1;
+  EXPECT_FALSE(grid_search(g, {0, 0, 0}, {9, 0, 0}, GridSearch::jps).found);
+  EXPECT_FALSE(grid_search(g, {0, 0, 0}, {5, 0, 0}, GridSearch::astar).found);
+  EXPECT_THROW(parse_grid_search("bfs"), InvalidArgument);
+  EXPECT_EQ(parse_grid_search("jps"), GridSearch::jps);
+}
+
+TEST(GlobalPlanner, PlansAroundKnownObstaclesAndThroughUnknown) {
+  VecX origin = VecX::Zero(2);
+  OccupancyGrid known(2, origin, 0.1, {200, 100, 1}, Cell::unknown);
+  GlobalPlanner gp;
+  VecX from(2), goal(2);
+  from << 1, 5;
+  goal << 19, 5;
+  auto p = gp.plan(known, from, goal);
+  ASSERT_TRUE(p.found);  // unknown counts as free: the straight line
+  EXPECT_NEAR(p.length, 18.0, 1e-9);
+  EXPECT_FALSE(gp.blocked(known, p));
+  // A known wall across the middle with a gap near the top.
+  for (int j = 0; j < 85; ++j) known.set({100, j, 0}, Cell::occupied);
+  EXPECT_TRUE(gp.blocked(known, p));
+  p = gp.plan(known, from, goal);
+  ASSERT_TRUE(p.found);
+  EXPECT_GT(p.length, 18.0 + 2.0);
+  EXPECT_FALSE(gp.blocked(known, p));
+  EXPECT_EQ(p.waypoints.front(), from);
+  EXPECT_EQ(p.waypoints.back(), goal);
+  // A goal inside an obstacle is moved to the nearest free coarse cell.
+  for (int i = 180; i < 200; ++i)
+    for (int j = 40; j < 60; ++j) known.set({i, j, 0}, Cell::occupied);
+  p = gp.plan(known, from, goal);
+  ASSERT_TRUE(p.found);
+  EXPECT_GT((p.waypoints.back() - goal).norm(), 0.4);
+}
+
+}  // namespace
+}  // namespace canopy
