@@ -1,0 +1,508 @@
+#include "canopy/map/generators.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "yaml_util.hpp"
+
+namespace canopy {
+
+using namespace map_detail;
+
+namespace {
+
+/// Portable sampling on top of mt19937_64 (whose output sequence the standard fixes; the
+/// std distributions are implementation-defined, so they are not used).
+class Rng {
+ public:
+  explicit Rng(std::uint64_t seed) : g_(seed) {}
+  double uniform() { return static_cast<double>(g_() >> 11) * 0x1.0p-53; }
+  double uniform(double a, double b) { return a + (b - a) * uniform(); }
+  double normal() {
+    // Box-Muller; u1 in (0, 1].
+    const double u1 = 1.0 - uniform(), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2);
+  }
+
+ private:
+  std::mt19937_64 g_;
+};
+
+std::uint64_t splitmix(std::uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+
+/// Independent stream `purpose` of region `region` for a seed.
+std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t region, std::uint64_t purpose) {
+  return splitmix(splitmix(splitmix(seed) ^ (region * 0x100000001b3ULL)) ^ purpose);
+}
+
+double sample_radius(Rng& rng, const RadiusDistribution& d) {
+  if (d.stddev == 0 || d.min == d.max) return std::clamp(d.mean, d.min, d.max);
+  for (int i = 0; i < 1000; ++i) {
+    const double r = d.mean + d.stddev * rng.normal();
+    if (r >= d.min && r <= d.max) return r;
+  }
+  return std::clamp(d.mean, d.min, d.max);
+}
+
+bool in_clear_zone(double x, double y, double r, const ForestConfig& c) {
+  for (const auto* p : {&c.start, &c.goal})
+    if (p->has_value() && std::hypot(x - (**p)[0], y - (**p)[1]) - r < c.clear_radius) return true;
+  return false;
+}
+
+void validate(const ForestConfig& c) {
+  if (c.dim != 2 && c.dim != 3) throw InvalidArgument(fmt::format("forest: dim must be 2 or 3, got {}", c.dim));
+  if (c.lower.size() != c.dim || c.upper.size() != c.dim || !c.lower.allFinite() || !c.upper.allFinite())
+    throw InvalidArgument(fmt::format("forest: bounds must have {} finite values", c.dim));
+  for (int k = 0; k < c.dim; ++k)
+    if (!(c.lower[k] < c.upper[k])) throw InvalidArgument(fmt::format("forest: bounds empty on axis {}", k));
+  const auto& r = c.radius;
+  if (!(r.min > 0) || !(r.min <= r.max) || !(r.stddev >= 0) || !(r.mean >= r.min && r.mean <= r.max) ||
+      !std::isfinite(r.max))
+    throw InvalidArgument("forest: radius needs 0 < min <= mean <= max (finite) and stddev >= 0");
+  if (!(c.min_gap >= 0) || !std::isfinite(c.min_gap)) throw InvalidArgument("forest: min_gap must be >= 0");
+  if (!(c.jitter >= 0 && c.jitter <= 1)) throw InvalidArgument("forest: jitter must be in [0, 1]");
+  if (!(c.clear_radius >= 0) || !std::isfinite(c.clear_radius)) throw InvalidArgument("forest: clear_radius must be >= 0");
+  if (!(c.border_margin >= 0) || !std::isfinite(c.border_margin)) throw InvalidArgument("forest: border_margin must be >= 0");
+  if (2 * c.border_margin >= c.upper[1] - c.lower[1]) throw InvalidArgument("forest: border_margin leaves no room");
+  for (const auto* p : {&c.start, &c.goal})
+    if (p->has_value() && ((*p)->size() != c.dim || !(*p)->allFinite()))
+      throw InvalidArgument(fmt::format("forest: start/goal must have {} finite values", c.dim));
+  auto check_density = [](const DensitySpec& d, const std::string& where) {
+    if (!(d.value > 0) || !std::isfinite(d.value))
+      throw InvalidArgument(fmt::format("forest: {} density value must be positive, got {}", where, d.value));
+  };
+  if (c.regions.empty()) check_density(c.density, "the");
+  double prev = -kInf;
+  for (std::size_t i = 0; i < c.regions.size(); ++i) {
+    const auto& g = c.regions[i];
+    check_density(g.density, fmt::format("region {}", i));
+    if (!(g.x_min < g.x_max) || g.x_min < c.lower[0] || g.x_max > c.upper[0] || g.x_min < prev)
+      throw InvalidArgument(fmt::format("forest: region {} [{}, {}) must be non-empty, inside the bounds and after the previous one",
+                                        i, g.x_min, g.x_max));
+    prev = g.x_max;
+  }
+}
+
+/// Generates one region's trees for a target count `n` (nested in n for poisson/hard_core).
+class RegionGenerator {
+ public:
+  RegionGenerator(const ForestConfig& c, const ForestRegion& r, std::size_t index, const std::vector<Cylinder>& fixed)
+      : c_(c), r_(r), index_(index), fixed_(fixed) {
+    x0_ = std::max(r.x_min, c.lower[0] + c.border_margin);
+    x1_ = std::min(r.x_max, c.upper[0] - c.border_margin);
+    y0_ = c.lower[1] + c.border_margin;
+    y1_ = c.upper[1] - c.border_margin;
+    area_ = (r.x_max - r.x_min) * (c.upper[1] - c.lower[1]);
+  }
+  double area() const { return area_; }
+
+  std::vector<Cylinder> trees(std::size_t n) const {
+    std::vector<Cylinder> out;
+    if (n == 0 || !(x0_ < x1_)) return out;
+    Rng pos(stream_seed(c_.seed, index_, 1)), rad(stream_seed(c_.seed, index_, 2));
+    if (c_.placement == Placement::jittered_grid) {
+      const double w = r_.x_max - r_.x_min, h = c_.upper[1] - c_.lower[1];
+      const double s = std::sqrt(area_ / static_cast<double>(n));
+      const int cols = std::max(1, static_cast<int>(std::lround(w / s))), rows = std::max(1, static_cast<int>(std::lround(h / s)));
+      const double cw = w / cols, ch = h / rows;
+      for (int j = 0; j < rows; ++j)
+        for (int i = 0; i < cols; ++i) {
+          const double x = r_.x_min + (i + 0.5 + c_.jitter * (pos.uniform() - 0.5)) * cw;
+          const double y = c_.lower[1] + (j + 0.5 + c_.jitter * (pos.uniform() - 0.5)) * ch;
+          const double rr = sample_radius(rad, c_.radius);
+          if (x < x0_ || x >= x1_ || y < y0_ || y > y1_ || in_clear_zone(x, y, rr, c_)) continue;
+          out.push_back({x, y, rr});
+        }
+      return out;
+    }
+    const std::size_t max_attempts = 2000 * n + 10000;
+    for (std::size_t attempt = 0; out.size() < n; ++attempt) {
+      if (attempt >= max_attempts)
+        throw InvalidArgument(fmt::format("forest: region {} cannot hold {} trees ({} placed; clear zones or min_gap {} too large)",
+                                          index_, n, out.size(), c_.min_gap));
+      const double x = pos.uniform(x0_, x1_), y = pos.uniform(y0_, y1_);
+      const double rr = sample_radius(rad, c_.radius);
+      if (x >= x1_ || in_clear_zone(x, y, rr, c_)) continue;
+      if (c_.placement == Placement::hard_core && !spaced(x, y, rr, out)) continue;
+      out.push_back({x, y, rr});
+    }
+    return out;
+  }
+
+ private:
+  bool spaced(double x, double y, double r, const std::vector<Cylinder>& placed) const {
+    for (const auto* list : {&placed, &fixed_})
+      for (const auto& t : *list)
+        if (std::hypot(x - t.x, y - t.y) - r - t.radius < c_.min_gap) return false;
+    return true;
+  }
+
+  const ForestConfig& c_;
+  const ForestRegion& r_;
+  std::size_t index_;
+  const std::vector<Cylinder>& fixed_;
+  double x0_, x1_, y0_, y1_, area_;
+};
+
+double spec_stat(const ForestStats& s, DensitySpec::Kind k) {
+  return k == DensitySpec::Kind::mean_free_path ? s.mean_free_path : s.corridor_width;
+}
+
+/// The count whose trees best meet a mean-free-path / corridor-width target: bisection on the
+/// count (the statistic falls as trees are added), then the closer of the two bracketing counts.
+std::size_t calibrate(const RegionGenerator& gen, const DensitySpec& spec, std::size_t index) {
+  auto stat = [&](std::size_t n) { return spec_stat(forest_stats(gen.trees(n), gen.area()), spec.kind); };
+  std::size_t lo = 1, hi = 2;
+  const std::size_t cap = 2000000;
+  while (stat(hi) > spec.value) {
+    lo = hi;
+    hi *= 2;
+    if (hi > cap) throw InvalidArgument(fmt::format("forest: region {} cannot reach the requested density", index));
+  }
+  if (stat(lo) <= spec.value) return lo;
+  while (hi - lo > 1) {
+    const std::size_t mid = lo + (hi - lo) / 2;
+    (stat(mid) > spec.value ? lo : hi) = mid;
+  }
+  return std::abs(stat(lo) - spec.value) <= std::abs(stat(hi) - spec.value) ? lo : hi;
+}
+
+void validate(const ObstacleFieldConfig& c) {
+  if (c.dim != 2 && c.dim != 3) throw InvalidArgument(fmt::format("obstacle field: dim must be 2 or 3, got {}", c.dim));
+  if (c.lower.size() != c.dim || c.upper.size() != c.dim || !c.lower.allFinite() || !c.upper.allFinite())
+    throw InvalidArgument(fmt::format("obstacle field: bounds must have {} finite values", c.dim));
+  for (int k = 0; k < c.dim; ++k)
+    if (!(c.lower[k] < c.upper[k])) throw InvalidArgument(fmt::format("obstacle field: bounds empty on axis {}", k));
+  if (c.count < 0 || c.count > 1000000) throw InvalidArgument("obstacle field: count must be in 0..1000000");
+  if (!(c.size_min > 0) || !(c.size_min <= c.size_max) || !std::isfinite(c.size_max))
+    throw InvalidArgument("obstacle field: size needs 0 < min <= max");
+  if (!(c.min_spacing >= 0) || !std::isfinite(c.min_spacing)) throw InvalidArgument("obstacle field: min_spacing must be >= 0");
+  if (!(c.clear_radius >= 0) || !std::isfinite(c.clear_radius)) throw InvalidArgument("obstacle field: clear_radius must be >= 0");
+  for (const auto* p : {&c.start, &c.goal})
+    if (p->has_value() && ((*p)->size() != c.dim || !(*p)->allFinite()))
+      throw InvalidArgument(fmt::format("obstacle field: start/goal must have {} finite values", c.dim));
+  for (int k = 0; k < c.dim; ++k)
+    if (c.size_max > c.upper[k] - c.lower[k]) throw InvalidArgument("obstacle field: obstacles larger than the bounds");
+}
+
+}  // namespace
+
+World generate_forest(const ForestConfig& config) {
+  validate(config);
+  World w;
+  w.dim = config.dim;
+  w.lower = config.lower;
+  w.upper = config.upper;
+  w.start = config.start;
+  w.goal = config.goal;
+  w.seed = config.seed;
+  GeneratorConfig gc;
+  gc.kind = "forest";
+  gc.forest = config;
+  w.generator = generator_config_to_yaml(gc);
+  std::vector<ForestRegion> regions = config.regions;
+  if (regions.empty()) regions.push_back({config.lower[0], config.upper[0], config.density});
+  for (std::size_t i = 0; i < regions.size(); ++i) {
+    const ForestRegion& r = regions[i];
+    const RegionGenerator gen(config, r, i, w.trees);
+    std::size_t n;
+    if (r.density.kind == DensitySpec::Kind::trees_per_m2) {
+      n = static_cast<std::size_t>(std::llround(r.density.value * gen.area()));
+      if (n > 2000000) throw InvalidArgument(fmt::format("forest: region {} asks for {} trees (too many)", i, n));
+    } else {
+      n = calibrate(gen, r.density, i);
+    }
+    const std::vector<Cylinder> trees = gen.trees(n);
+    w.trees.insert(w.trees.end(), trees.begin(), trees.end());
+    w.regions.push_back({r.x_min, r.x_max, forest_stats(trees, gen.area())});
+  }
+  return w;
+}
+
+World generate_obstacle_field(const ObstacleFieldConfig& c) {
+  validate(c);
+  World w;
+  w.dim = c.dim;
+  w.lower = c.lower;
+  w.upper = c.upper;
+  w.start = c.start;
+  w.goal = c.goal;
+  w.seed = c.seed;
+  GeneratorConfig gc;
+  gc.kind = "obstacle_field";
+  gc.field = c;
+  w.generator = generator_config_to_yaml(gc);
+  Rng rng(stream_seed(c.seed, 0, 3));
+  // Bounding circles (sphere when 3D boxes do not span the height): centre and radius.
+  struct Bound {
+    VecX centre;
+    double radius;
+  };
+  std::vector<Bound> placed;
+  const bool spheres = c.dim == 3 && !(c.shape == ObstacleShape::boxes && c.full_height);
+  const int bd = spheres ? 3 : 2;
+  const std::size_t max_attempts = 10000 * static_cast<std::size_t>(c.count) + 10000;
+  std::size_t attempt = 0;
+  while (static_cast<int>(placed.size()) < c.count) {
+    if (attempt++ >= max_attempts)
+      throw InvalidArgument(fmt::format("obstacle field: only {} of {} obstacles fit with min_spacing {}", placed.size(), c.count,
+                                        c.min_spacing));
+    const double s = rng.uniform(c.size_min, c.size_max);
+    const double height = c.dim == 3 && c.shape == ObstacleShape::boxes && !c.full_height ? rng.uniform(c.size_min, c.size_max) : 0;
+    VecX centre(c.dim);
+    for (int k = 0; k < 2; ++k) centre[k] = rng.uniform(c.lower[k] + s / 2, c.upper[k] - s / 2);
+    if (c.dim == 3) {
+      const double hz = c.shape == ObstacleShape::boxes && !c.full_height ? std::min(height, c.upper[2] - c.lower[2]) : 0;
+      centre[2] = hz > 0 ? rng.uniform(c.lower[2] + hz / 2, c.upper[2] - hz / 2) : 0.5 * (c.lower[2] + c.upper[2]);
+    }
+    const double br = c.shape == ObstacleShape::cylinders ? s / 2
+                      : spheres ? 0.5 * std::sqrt(2 * s * s + height * height)
+                                : s / std::sqrt(2.0);
+    auto dist = [&](const VecX& a, const VecX& b) {
+      double d2 = 0;
+      for (int k = 0; k < bd; ++k) d2 += (a[k] - b[k]) * (a[k] - b[k]);
+      return std::sqrt(d2);
+    };
+    bool ok = true;
+    for (const auto* p : {&c.start, &c.goal}) {
+      if (!p->has_value()) continue;
+      double d2 = 0;
+      for (int k = 0; k < bd; ++k) d2 += ((**p)[k] - centre[k]) * ((**p)[k] - centre[k]);
+      ok = ok && std::sqrt(d2) - br >= c.clear_radius;
+    }
+    for (const auto& b : placed) ok = ok && dist(centre, b.centre) - br - b.radius >= c.min_spacing;
+    if (!ok) continue;
+    placed.push_back({centre, br});
+    if (c.shape == ObstacleShape::cylinders) {
+      w.trees.push_back({centre[0], centre[1], s / 2});
+    } else {
+      Box b{VecX(c.dim), VecX(c.dim)};
+      for (int k = 0; k < 2; ++k) b.lower[k] = centre[k] - s / 2, b.upper[k] = centre[k] + s / 2;
+      if (c.dim == 3) {
+        if (c.full_height) b.lower[2] = c.lower[2], b.upper[2] = c.upper[2];
+        else {
+          const double hz = std::min(height, c.upper[2] - c.lower[2]);
+          b.lower[2] = centre[2] - hz / 2, b.upper[2] = centre[2] + hz / 2;
+        }
+      }
+      w.boxes.push_back(std::move(b));
+    }
+  }
+  w.regions.push_back({c.lower[0], c.upper[0], forest_stats(w.trees, (c.upper[0] - c.lower[0]) * (c.upper[1] - c.lower[1]))});
+  return w;
+}
+
+World generate(const GeneratorConfig& config) {
+  if (config.kind == "forest") return generate_forest(config.forest);
+  if (config.kind == "obstacle_field") return generate_obstacle_field(config.field);
+  throw InvalidArgument(fmt::format("unknown generator '{}' (forest, obstacle_field)", config.kind));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Config files
+
+namespace {
+
+const char* placement_name(Placement p) {
+  switch (p) {
+    case Placement::poisson: return "poisson";
+    case Placement::hard_core: return "hard_core";
+    case Placement::jittered_grid: return "jittered_grid";
+  }
+  return "?";
+}
+
+const char* density_key(DensitySpec::Kind k) {
+  switch (k) {
+    case DensitySpec::Kind::trees_per_m2: return "trees_per_m2";
+    case DensitySpec::Kind::mean_free_path: return "mean_free_path";
+    case DensitySpec::Kind::corridor_width: return "corridor_width";
+  }
+  return "?";
+}
+
+DensitySpec read_density(const YAML::Node& n, const std::string& file, const std::string& field) {
+  if (!n || n.IsNull()) throw FormatError(file, field, "missing");
+  if (!n.IsMap() || n.size() != 1)
+    throw FormatError(file, field, "must be one of {trees_per_m2: X}, {mean_free_path: X}, {corridor_width: X}");
+  const std::string key = n.begin()->first.Scalar();
+  DensitySpec d;
+  if (key == "trees_per_m2") d.kind = DensitySpec::Kind::trees_per_m2;
+  else if (key == "mean_free_path") d.kind = DensitySpec::Kind::mean_free_path;
+  else if (key == "corridor_width") d.kind = DensitySpec::Kind::corridor_width;
+  else throw FormatError(file, field + "." + key, "unknown density kind (trees_per_m2, mean_free_path, corridor_width)");
+  d.value = as_positive(n.begin()->second, file, field + "." + key);
+  return d;
+}
+
+void read_bounds(const YAML::Node& root, const std::string& file, int dim, VecX& lower, VecX& upper) {
+  const YAML::Node b = root["bounds"];
+  if (!b) throw FormatError(file, "bounds", "missing");
+  if (!b.IsMap()) throw FormatError(file, "bounds", "must be a mapping with lower and upper");
+  check_keys(b, {"lower", "upper"}, file, "bounds");
+  lower = as_vector(b["lower"], file, "bounds.lower", dim);
+  upper = as_vector(b["upper"], file, "bounds.upper", dim);
+  for (int k = 0; k < dim; ++k)
+    if (!(lower[k] < upper[k])) throw FormatError(file, "bounds", fmt::format("lower must be below upper on axis {}", k));
+}
+
+}  // namespace
+
+GeneratorConfig parse_generator_config(const std::string& text, const std::string& file) {
+  const YAML::Node root = load_yaml_text(text, file);
+  if (!root.IsMap()) throw FormatError(file, "", "a generator config must be a YAML mapping");
+  GeneratorConfig gc;
+  gc.kind = as_string(root["generator"], file, "generator");
+  const long long dim = as_integer(root["dim"], file, "dim");
+  if (dim != 2 && dim != 3) throw FormatError(file, "dim", fmt::format("must be 2 or 3, got {}", dim));
+  const int d = static_cast<int>(dim);
+  auto opt_vec = [&](const char* key, std::optional<VecX>& out) {
+    if (root[key] && !root[key].IsNull()) out = as_vector(root[key], file, key, d);
+  };
+  auto wrap = [&](auto&& fn) {
+    try {
+      fn();
+    } catch (const InvalidArgument& e) {
+      throw FormatError(file, "", e.what());
+    }
+  };
+  if (gc.kind == "forest") {
+    check_keys(root, {"generator", "dim", "bounds", "seed", "placement", "min_gap", "jitter", "radius", "density", "regions",
+                      "start", "goal", "clear_radius", "border_margin"},
+               file, "");
+    ForestConfig& c = gc.forest;
+    c.dim = d;
+    read_bounds(root, file, d, c.lower, c.upper);
+    if (root["seed"]) c.seed = as_seed(root["seed"], file, "seed");
+    if (root["placement"]) {
+      const std::string p = as_string(root["placement"], file, "placement");
+      if (p == "poisson") c.placement = Placement::poisson;
+      else if (p == "hard_core") c.placement = Placement::hard_core;
+      else if (p == "jittered_grid") c.placement = Placement::jittered_grid;
+      else throw FormatError(file, "placement", fmt::format("'{}' is not poisson, hard_core or jittered_grid", p));
+    }
+    if (root["min_gap"]) c.min_gap = as_nonnegative(root["min_gap"], file, "min_gap");
+    if (root["jitter"]) {
+      c.jitter = as_nonnegative(root["jitter"], file, "jitter");
+      if (c.jitter > 1) throw FormatError(file, "jitter", fmt::format("must be in [0, 1], got {}", c.jitter));
+    }
+    if (const YAML::Node r = root["radius"]; r) {
+      if (!r.IsMap()) throw FormatError(file, "radius", "must be a mapping {mean, stddev, min, max}");
+      check_keys(r, {"mean", "stddev", "min", "max"}, file, "radius");
+      c.radius.mean = as_positive(r["mean"], file, "radius.mean");
+      c.radius.stddev = r["stddev"] ? as_nonnegative(r["stddev"], file, "radius.stddev") : 0.0;
+      c.radius.min = r["min"] ? as_positive(r["min"], file, "radius.min") : c.radius.mean;
+      c.radius.max = r["max"] ? as_positive(r["max"], file, "radius.max") : c.radius.mean;
+      if (!(c.radius.min <= c.radius.mean && c.radius.mean <= c.radius.max))
+        throw FormatError(file, "radius", "needs min <= mean <= max");
+    }
+    if (root["density"]) c.density = read_density(root["density"], file, "density");
+    if (const YAML::Node rs = root["regions"]; rs && !rs.IsNull()) {
+      if (!rs.IsSequence()) throw FormatError(file, "regions", "must be a list of {x_min, x_max, density}");
+      for (std::size_t i = 0; i < rs.size(); ++i) {
+        const std::string f = fmt::format("regions[{}]", i);
+        if (!rs[i].IsMap()) throw FormatError(file, f, "must be a mapping {x_min, x_max, density}");
+        check_keys(rs[i], {"x_min", "x_max", "density"}, file, f);
+        c.regions.push_back({as_finite(rs[i]["x_min"], file, f + ".x_min"), as_finite(rs[i]["x_max"], file, f + ".x_max"),
+                             read_density(rs[i]["density"], file, f + ".density")});
+      }
+    } else if (!root["density"]) {
+      throw FormatError(file, "density", "missing (give density or regions)");
+    }
+    opt_vec("start", c.start);
+    opt_vec("goal", c.goal);
+    if (root["clear_radius"]) c.clear_radius = as_nonnegative(root["clear_radius"], file, "clear_radius");
+    if (root["border_margin"]) c.border_margin = as_nonnegative(root["border_margin"], file, "border_margin");
+    wrap([&] { validate(c); });
+  } else if (gc.kind == "obstacle_field") {
+    check_keys(root, {"generator", "dim", "bounds", "seed", "shape", "count", "size", "min_spacing", "full_height", "start",
+                      "goal", "clear_radius"},
+               file, "");
+    ObstacleFieldConfig& c = gc.field;
+    c.dim = d;
+    read_bounds(root, file, d, c.lower, c.upper);
+    if (root["seed"]) c.seed = as_seed(root["seed"], file, "seed");
+    if (root["shape"]) {
+      const std::string s = as_string(root["shape"], file, "shape");
+      if (s == "boxes") c.shape = ObstacleShape::boxes;
+      else if (s == "cylinders") c.shape = ObstacleShape::cylinders;
+      else throw FormatError(file, "shape", fmt::format("'{}' is not boxes or cylinders", s));
+    }
+    const long long count = as_integer(root["count"], file, "count");
+    if (count < 0 || count > 1000000) throw FormatError(file, "count", fmt::format("must be in 0..1000000, got {}", count));
+    c.count = static_cast<int>(count);
+    if (const YAML::Node s = root["size"]; s) {
+      if (!s.IsMap()) throw FormatError(file, "size", "must be a mapping {min, max}");
+      check_keys(s, {"min", "max"}, file, "size");
+      c.size_min = as_positive(s["min"], file, "size.min");
+      c.size_max = as_positive(s["max"], file, "size.max");
+      if (c.size_min > c.size_max) throw FormatError(file, "size", "min must not exceed max");
+    }
+    if (root["min_spacing"]) c.min_spacing = as_nonnegative(root["min_spacing"], file, "min_spacing");
+    if (root["full_height"]) c.full_height = as_bool(root["full_height"], file, "full_height");
+    opt_vec("start", c.start);
+    opt_vec("goal", c.goal);
+    if (root["clear_radius"]) c.clear_radius = as_nonnegative(root["clear_radius"], file, "clear_radius");
+    wrap([&] { validate(c); });
+  } else {
+    throw FormatError(file, "generator", fmt::format("'{}' is not forest or obstacle_field", gc.kind));
+  }
+  return gc;
+}
+
+GeneratorConfig read_generator_config(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path, "", "cannot open file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return parse_generator_config(ss.str(), path);
+}
+
+std::string generator_config_to_yaml(const GeneratorConfig& gc) {
+  std::string s = fmt::format("generator: {}\n", gc.kind);
+  auto common = [&](int dim, const VecX& lo, const VecX& hi, std::uint64_t seed) {
+    s += fmt::format("dim: {}\nbounds: {{lower: {}, upper: {}}}\nseed: {}\n", dim, vec(lo), vec(hi), seed);
+  };
+  auto ends = [&](const std::optional<VecX>& a, const std::optional<VecX>& b, double clear) {
+    if (a) s += fmt::format("start: {}\n", vec(*a));
+    if (b) s += fmt::format("goal: {}\n", vec(*b));
+    s += fmt::format("clear_radius: {}\n", num(clear));
+  };
+  if (gc.kind == "forest") {
+    const ForestConfig& c = gc.forest;
+    common(c.dim, c.lower, c.upper, c.seed);
+    s += fmt::format("placement: {}\nmin_gap: {}\njitter: {}\n", placement_name(c.placement), num(c.min_gap), num(c.jitter));
+    s += fmt::format("radius: {{mean: {}, stddev: {}, min: {}, max: {}}}\n", num(c.radius.mean), num(c.radius.stddev),
+                     num(c.radius.min), num(c.radius.max));
+    if (c.regions.empty()) {
+      s += fmt::format("density: {{{}: {}}}\n", density_key(c.density.kind), num(c.density.value));
+    } else {
+      s += "regions:\n";
+      for (const auto& r : c.regions)
+        s += fmt::format("  - {{x_min: {}, x_max: {}, density: {{{}: {}}}}}\n", num(r.x_min), num(r.x_max),
+                         density_key(r.density.kind), num(r.density.value));
+    }
+    ends(c.start, c.goal, c.clear_radius);
+    s += fmt::format("border_margin: {}\n", num(c.border_margin));
+  } else {
+    const ObstacleFieldConfig& c = gc.field;
+    common(c.dim, c.lower, c.upper, c.seed);
+    s += fmt::format("shape: {}\ncount: {}\nsize: {{min: {}, max: {}}}\nmin_spacing: {}\nfull_height: {}\n",
+                     c.shape == ObstacleShape::boxes ? "boxes" : "cylinders", c.count, num(c.size_min), num(c.size_max),
+                     num(c.min_spacing), c.full_height ? "true" : "false");
+    ends(c.start, c.goal, c.clear_radius);
+  }
+  return s;
+}
+
+}  // namespace canopy
