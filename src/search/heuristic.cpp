@@ -1,0 +1,128 @@
+#include "canopy/search/heuristic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+namespace canopy {
+
+const char* to_string(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::solved: return "solved";
+    case PlanStatus::budget_exhausted: return "budget_exhausted";
+    case PlanStatus::no_path: return "no_path";
+    case PlanStatus::invalid_start: return "invalid_start";
+    case PlanStatus::invalid_goal: return "invalid_goal";
+    case PlanStatus::invalid_request: return "invalid_request";
+    case PlanStatus::cancelled: return "cancelled";
+  }
+  return "unknown";
+}
+
+const char* to_string(HeuristicKind k) { return k == HeuristicKind::distance ? "distance" : "min_time"; }
+
+HeuristicKind parse_heuristic_kind(const std::string& s) {
+  if (s == "distance") return HeuristicKind::distance;
+  if (s == "min_time") return HeuristicKind::min_time;
+  throw InvalidArgument(fmt::format("heuristic must be 'distance' or 'min_time', got '{}'", s));
+}
+
+double min_time_to_cover(double D, double v0, double vmax, double amax) {
+  if (!(D > 0)) return 0;
+  if (!std::isfinite(vmax)) return 0;
+  v0 = std::clamp(v0, -vmax, vmax);
+  if (!std::isfinite(amax)) return D / vmax;
+  const double t1 = (vmax - v0) / amax;  // time to reach full speed
+  const double d1 = 0.5 * (v0 + vmax) * t1;
+  if (d1 >= D) {
+    const double disc = v0 * v0 + 2 * amax * D;
+    return (-v0 + std::sqrt(std::max(disc, 0.0))) / amax;
+  }
+  return t1 + (D - d1) / vmax;
+}
+
+double heuristic_cost(HeuristicKind kind, const State& s, const GoalRegion& goal, const Limits& limits, double rho) {
+  const int d = s.dim();
+  if (kind == HeuristicKind::distance) {
+    double m = 0;
+    for (int i = 0; i < d; ++i) m = std::max(m, std::abs(goal.position[i] - s(0, i)));
+    const double D = std::max(0.0, m - goal.tolerance);
+    return std::isfinite(limits.vmax) ? rho * D / limits.vmax : 0.0;
+  }
+  double T = 0;
+  for (int i = 0; i < d; ++i) {
+    const double dp = goal.position[i] - s(0, i);
+    const double D = std::max(0.0, std::abs(dp) - goal.tolerance);
+    if (D <= 0) continue;
+    const double v0 = dp > 0 ? s(1, i) : -s(1, i);
+    T = std::max(T, min_time_to_cover(D, v0, limits.vmax, limits.amax));
+  }
+  return rho * T;
+}
+
+bool in_goal_region(const State& s, const GoalRegion& goal) {
+  const int d = s.dim();
+  double d2 = 0;
+  for (int i = 0; i < d; ++i) {
+    const double e = s(0, i) - goal.position[i];
+    d2 += e * e;
+  }
+  if (!(d2 <= goal.tolerance * goal.tolerance)) return false;
+  if (goal.velocity_tolerance) {
+    for (int i = 0; i < d; ++i) {
+      const double gv = goal.velocity.size() == d ? goal.velocity[i] : 0.0;
+      if (!(std::abs(s(1, i) - gv) <= *goal.velocity_tolerance)) return false;
+    }
+  }
+  return true;
+}
+
+std::optional<std::pair<PlanStatus, std::string>> check_request(const PlanRequest& r, const Dynamics& dyn,
+                                                                 std::uint64_t& checks) {
+  using R = std::pair<PlanStatus, std::string>;
+  if (r.map == nullptr) return R{PlanStatus::invalid_request, "the request has no map"};
+  const OccupancyGrid& map = *r.map;
+  if (map.dim() != dyn.dim)
+    return R{PlanStatus::invalid_request,
+             fmt::format("the map is {}D but the planner's dynamics are {}D", map.dim(), dyn.dim)};
+  if (!(r.budget.wall_ms >= 0)) return R{PlanStatus::invalid_request, "the wall-clock budget is negative or NaN"};
+  const State& s = r.start;
+  if (s.dim() != dyn.dim || s.order() != dyn.order)
+    return R{PlanStatus::invalid_start, fmt::format("the start has d={} q={}, the planner d={} q={}", s.dim(),
+                                                    s.order(), dyn.dim, dyn.order)};
+  if (!s.is_finite()) return R{PlanStatus::invalid_start, "the start state is not finite"};
+  if (const std::string why = dyn.why_not(s); !why.empty()) return R{PlanStatus::invalid_start, "start: " + why};
+  const VecX sp = s.pos();
+  if (!map.in_bounds(map.cell_of(sp))) return R{PlanStatus::invalid_start, "the start is outside the map"};
+  ++checks;
+  if (map.blocked(sp)) return R{PlanStatus::invalid_start, "the start is in collision"};
+
+  const GoalRegion& g = r.goal;
+  if (g.position.size() != dyn.dim)
+    return R{PlanStatus::invalid_goal,
+             fmt::format("the goal has {} coordinates, the map is {}D", g.position.size(), dyn.dim)};
+  if (!g.position.allFinite()) return R{PlanStatus::invalid_goal, "the goal position is not finite"};
+  if (!(g.tolerance > 0) || !std::isfinite(g.tolerance))
+    return R{PlanStatus::invalid_goal, fmt::format("the goal tolerance must be positive, got {}", g.tolerance)};
+  if (g.velocity_tolerance) {
+    if (!(*g.velocity_tolerance >= 0))
+      return R{PlanStatus::invalid_goal, "the goal velocity tolerance must be >= 0"};
+    if (g.velocity.size() != 0 && (g.velocity.size() != dyn.dim || !g.velocity.allFinite()))
+      return R{PlanStatus::invalid_goal, "the goal velocity has the wrong size or is not finite"};
+  }
+  if (!map.in_bounds(map.cell_of(g.position))) return R{PlanStatus::invalid_goal, "the goal is outside the map"};
+  ++checks;
+  if (map.blocked(g.position)) return R{PlanStatus::invalid_goal, "the goal is in collision"};
+  if (g.exact_final) {
+    const State& f = *g.exact_final;
+    if (f.dim() != dyn.dim || f.order() != dyn.order)
+      return R{PlanStatus::invalid_goal, "the exact final state has the wrong dimension or order"};
+    if (const std::string why = dyn.why_not(f); !why.empty())
+      return R{PlanStatus::invalid_goal, "exact final state: " + why};
+    ++checks;
+    if (map.blocked(VecX(f.pos()))) return R{PlanStatus::invalid_goal, "the exact final state is in collision"};
+  }
+  return std::nullopt;
+}
+
+}  // namespace canopy

@@ -1,0 +1,118 @@
+#include <gtest/gtest.h>
+
+#include <map>
+#include <random>
+
+#include "canopy/search/collision.hpp"
+#include "canopy/search/heuristic.hpp"
+#include "canopy/search/workspace.hpp"
+
+using namespace canopy;
+
+TEST(KeyIndex, BehavesLikeAMapAcrossGrowthAndClears) {
+  KeyIndex idx;
+  std::mt19937_64 rng(1);
+  for (int round = 0; round < 3; ++round) {
+    idx.clear();
+    std::map<std::tuple<std::uint64_t, std::uint64_t, std::uint64_t>, std::uint32_t> ref;
+    for (int i = 0; i < 20000; ++i) {
+      const SearchKey k{rng() % 5000, rng() % 3, 7};
+      bool ins = false;
+      const auto v = idx.insert(k, static_cast<std::uint32_t>(i), ins);
+      auto [it, fresh] = ref.emplace(std::make_tuple(k.a, k.b, k.c), static_cast<std::uint32_t>(i));
+      EXPECT_EQ(ins, fresh);
+      EXPECT_EQ(v, it->second);
+    }
+    EXPECT_EQ(idx.size(), ref.size());
+    for (const auto& [k, v] : ref) EXPECT_EQ(idx.find({std::get<0>(k), std::get<1>(k), std::get<2>(k)}), v);
+    EXPECT_EQ(idx.find({99999, 0, 0}), KeyIndex::kNone);
+  }
+  const auto cap = idx.capacity();
+  idx.clear();
+  EXPECT_EQ(idx.size(), 0u);
+  EXPECT_EQ(idx.find({1, 1, 7}), KeyIndex::kNone);
+  EXPECT_EQ(idx.capacity(), cap);  // storage kept
+}
+
+TEST(OpenList, PopsInOrderOfFThenDeeperG) {
+  OpenList open;
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<double> u(0, 100);
+  for (std::uint32_t i = 0; i < 1000; ++i) open.push({std::floor(u(rng)), u(rng), i, 0, 0});
+  OpenEntry prev = open.pop();
+  while (!open.empty()) {
+    const OpenEntry e = open.pop();
+    EXPECT_TRUE(prev.f < e.f || (prev.f == e.f && prev.g >= e.g));
+    prev = e;
+  }
+}
+
+TEST(Heuristic, MinTimeIsAtLeastDistanceAndExactInOneDimension) {
+  EXPECT_DOUBLE_EQ(min_time_to_cover(10, 0, 2, kInf), 5.0);
+  // from rest, amax 1, vmax 2: 2 s to reach 2 m/s over 2 m, then 8 m at 2 m/s
+  EXPECT_DOUBLE_EQ(min_time_to_cover(10, 0, 2, 1), 6.0);
+  // short: never reaches vmax: d = t^2 / 2
+  EXPECT_NEAR(min_time_to_cover(0.5, 0, 2, 1), 1.0, 1e-12);
+  // moving away at full speed: must reverse first
+  EXPECT_GT(min_time_to_cover(1, -2, 2, 1), 4.0);
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> u(-5, 5), v(-2, 2);
+  const Limits lim{2, 1, kInf};
+  for (int i = 0; i < 1000; ++i) {
+    State s(2, 3);
+    s(0, 0) = u(rng);
+    s(0, 1) = u(rng);
+    s(1, 0) = v(rng);
+    s(1, 1) = v(rng);
+    GoalRegion g;
+    g.position = VecX::Zero(2);
+    g.tolerance = 0.5;
+    EXPECT_GE(heuristic_cost(HeuristicKind::min_time, s, g, lim, 10),
+              heuristic_cost(HeuristicKind::distance, s, g, lim, 10) - 1e-12);
+  }
+}
+
+TEST(Collision, PlanningMapIsConservativeForAnyPointOfASegment) {
+  // A random segment is accepted by the checker only when every densely sampled point keeps
+  // the robot disc off every occupied raw cell (exact point-to-box distance).
+  std::mt19937 rng(11);
+  VecX o = VecX::Zero(2);
+  OccupancyGrid raw(2, o, 0.1, {60, 60, 1});
+  std::uniform_int_distribution<int> c(0, 59);
+  for (int k = 0; k < 40; ++k) raw.set({c(rng), c(rng), 0}, Cell::occupied);
+  const double radius = 0.25;
+  const OccupancyGrid map = planning_map(raw, radius);
+  const CollisionChecker checker;
+  std::vector<CellIndex> occupied;
+  for (std::size_t idx = 0; idx < raw.num_cells(); ++idx)
+    if (raw.blocked(raw.unlinear(idx))) occupied.push_back(raw.unlinear(idx));
+  std::uniform_real_distribution<double> p(0.5, 5.5), coef(-2, 2);
+  int accepted = 0;
+  for (int trial = 0; trial < 3000; ++trial) {
+    PolySegment s(2, 4, 1.0);
+    for (int i = 0; i < 2; ++i) {
+      s.coeff(i, 0) = p(rng);
+      s.coeff(i, 1) = coef(rng);
+      s.coeff(i, 2) = coef(rng);
+      s.coeff(i, 3) = coef(rng);
+    }
+    std::uint64_t checks = 0;
+    if (!checker.segment_free(map, s, VecX::Zero(2), speed_bound(s), checks)) continue;
+    ++accepted;
+    EXPECT_GE(checks, 2u);
+    for (int k = 0; k <= 2000; ++k) {
+      const VecX q = s.eval(0, k / 2000.0);
+      for (const CellIndex& cc : occupied) {
+        double d2 = 0;
+        for (int i = 0; i < 2; ++i) {
+          const double b0 = cc[i] * 0.1, b1 = b0 + 0.1;
+          const double e = std::max({b0 - q[i], 0.0, q[i] - b1});
+          d2 += e * e;
+        }
+        ASSERT_GE(d2, radius * radius * (1 - 1e-9)) << "trial " << trial;
+      }
+    }
+    if (accepted > 40) break;
+  }
+  EXPECT_GT(accepted, 10);
+}
