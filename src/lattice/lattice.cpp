@@ -90,7 +90,7 @@ std::size_t Lattice::default_member() const {
 }
 
 std::size_t Lattice::num_edges(std::size_t k) const {
-  if (k < 1 || k > vertices.size() || k > dispersion_list.size()) return 0;
+  if (k < 1 || k > vertices.size() || k > dispersion_list.size() || !std::isfinite(dispersion(k))) return 0;
   const double threshold = params.edge_factor * dispersion(k);
   std::size_t n = 0;
   for (const auto& e : edges)
