@@ -15,6 +15,7 @@ option(CANOPY_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(CANOPY_BUILD_APPS "Build the canopy command" ON)
 option(CANOPY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CANOPY_WERROR "Treat warnings as errors" OFF)
+option(CANOPY_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 
 include(GNUInstallDirs)
 include(cmake/CanopyModules.cmake)
@@ -57,6 +58,10 @@ if(CANOPY_BUILD_BENCH)
   else()
     message(STATUS "Google Benchmark not found: bench/ is skipped")
   endif()
+endif()
+
+if(CANOPY_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 include(cmake/CanopyInstall.cmake)
