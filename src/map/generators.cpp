@@ -125,15 +125,19 @@ class RegionGenerator {
         }
       return out;
     }
-    const std::size_t max_attempts = 2000 * n + 10000;
-    for (std::size_t attempt = 0; out.size() < n; ++attempt) {
-      if (attempt >= max_attempts)
+    // Give up after this many rejections in a row (clear zones or spacing leave no room).
+    const std::size_t max_rejections = 200000;
+    for (std::size_t rejections = 0; out.size() < n;) {
+      if (rejections >= max_rejections)
         throw InvalidArgument(fmt::format("forest: region {} cannot hold {} trees ({} placed; clear zones or min_gap {} too large)",
                                           index_, n, out.size(), c_.min_gap));
       const double x = pos.uniform(x0_, x1_), y = pos.uniform(y0_, y1_);
       const double rr = sample_radius(rad, c_.radius);
-      if (x >= x1_ || in_clear_zone(x, y, rr, c_)) continue;
-      if (c_.placement == Placement::hard_core && !spaced(x, y, rr, out)) continue;
+      if (x >= x1_ || in_clear_zone(x, y, rr, c_) || (c_.placement == Placement::hard_core && !spaced(x, y, rr, out))) {
+        ++rejections;
+        continue;
+      }
+      rejections = 0;
       out.push_back({x, y, rr});
     }
     return out;
@@ -174,7 +178,16 @@ std::size_t calibrate(const RegionGenerator& gen, const DensitySpec& spec, std::
     const std::size_t mid = lo + (hi - lo) / 2;
     (stat(mid) > spec.value ? lo : hi) = mid;
   }
-  return std::abs(stat(lo) - spec.value) <= std::abs(stat(hi) - spec.value) ? lo : hi;
+  // With the seed fixed the statistic is not exactly monotone in the count: take the best
+  // count in a window around the crossing.
+  const std::size_t window = std::max<std::size_t>(3, hi / 10);
+  std::size_t best = hi;
+  double best_err = kInf;
+  for (std::size_t n = lo > window ? lo - window : 1; n <= hi + window; ++n) {
+    const double err = std::abs(stat(n) - spec.value);
+    if (err < best_err) best_err = err, best = n;
+  }
+  return best;
 }
 
 void validate(const ObstacleFieldConfig& c) {
@@ -251,10 +264,10 @@ World generate_obstacle_field(const ObstacleFieldConfig& c) {
   std::vector<Bound> placed;
   const bool spheres = c.dim == 3 && !(c.shape == ObstacleShape::boxes && c.full_height);
   const int bd = spheres ? 3 : 2;
-  const std::size_t max_attempts = 10000 * static_cast<std::size_t>(c.count) + 10000;
-  std::size_t attempt = 0;
+  const std::size_t max_rejections = 100000;  // in a row
+  std::size_t rejections = 0;
   while (static_cast<int>(placed.size()) < c.count) {
-    if (attempt++ >= max_attempts)
+    if (rejections++ >= max_rejections)
       throw InvalidArgument(fmt::format("obstacle field: only {} of {} obstacles fit with min_spacing {}", placed.size(), c.count,
                                         c.min_spacing));
     const double s = rng.uniform(c.size_min, c.size_max);
@@ -282,6 +295,7 @@ World generate_obstacle_field(const ObstacleFieldConfig& c) {
     }
     for (const auto& b : placed) ok = ok && dist(centre, b.centre) - br - b.radius >= c.min_spacing;
     if (!ok) continue;
+    rejections = 0;
     placed.push_back({centre, br});
     if (c.shape == ObstacleShape::cylinders) {
       w.trees.push_back({centre[0], centre[1], s / 2});

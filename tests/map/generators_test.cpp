@@ -1,0 +1,214 @@
+// World generators: determinism, density statistics within tolerance of what was asked over
+// many seeds, spacing and clear zones, config round trips and rejection of bad configs.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "canopy/map/generators.hpp"
+
+namespace canopy {
+namespace {
+
+VecX v2(double x, double y) { return VecX(Eigen::Vector2d(x, y)); }
+
+ForestConfig strip(double length, double width, DensitySpec d, Placement p = Placement::poisson) {
+  ForestConfig c;
+  c.lower = v2(0, 0);
+  c.upper = v2(length, width);
+  c.density = d;
+  c.placement = p;
+  c.start = v2(2, width / 2);
+  c.goal = v2(length - 2, width / 2);
+  return c;
+}
+
+TEST(Forest, SameSeedSameBytesOtherSeedOtherWorld) {
+  ForestConfig c = strip(60, 20, {DensitySpec::Kind::trees_per_m2, 0.05});
+  c.seed = 17;
+  const std::string a = world_to_yaml(generate_forest(c)), b = world_to_yaml(generate_forest(c));
+  EXPECT_EQ(a, b);
+  c.seed = 18;
+  EXPECT_NE(world_to_yaml(generate_forest(c)), a);
+  const World w = generate_forest(c);
+  EXPECT_EQ(w.seed, 18u);
+  EXPECT_THAT(w.generator, testing::HasSubstr("seed: 18"));
+  ASSERT_EQ(w.regions.size(), 1u);
+  EXPECT_EQ(w.regions[0].stats.trees, w.trees.size());
+}
+
+TEST(Forest, TreesPerSquareMetreOverSeeds) {
+  for (const Placement p : {Placement::poisson, Placement::hard_core, Placement::jittered_grid}) {
+    for (const double density : {0.01, 0.05, 0.2}) {
+      double sum = 0;
+      const int seeds = 20;
+      for (int seed = 1; seed <= seeds; ++seed) {
+        ForestConfig c = strip(80, 20, {DensitySpec::Kind::trees_per_m2, density}, p);
+        c.seed = seed;
+        c.min_gap = 0.3;
+        c.clear_radius = 0;
+        const World w = generate_forest(c);
+        const double measured = w.regions.at(0).stats.density;
+        // Poisson and hard-core place round(density * area) trees exactly; the grid rounds
+        // its rows and columns.
+        if (p != Placement::jittered_grid) {
+          EXPECT_NEAR(measured, density, 0.5 / 1600);
+        }
+        EXPECT_NEAR(measured, density, 0.15 * density);
+        sum += measured;
+      }
+      EXPECT_NEAR(sum / seeds, density, 0.1 * density) << static_cast<int>(p);
+    }
+  }
+}
+
+TEST(Forest, CorridorWidthTargetsOverSeeds) {
+  // The paper's sparse (8.13 m) and dense (1.91 m) forests.
+  for (const double target : {8.13, 1.91}) {
+    for (const Placement p : {Placement::poisson, Placement::hard_core, Placement::jittered_grid}) {
+      for (int seed = 1; seed <= 10; ++seed) {
+        ForestConfig c = strip(100, 30, {DensitySpec::Kind::corridor_width, target}, p);
+        c.seed = seed;
+        const World w = generate_forest(c);
+        const ForestStats& s = w.regions.at(0).stats;
+        // A few dozen trees: the count is an integer and the grid's rows and columns jump.
+        const double tolerance = p == Placement::jittered_grid ? 0.12 : 0.06;
+        EXPECT_NEAR(s.corridor_width, target, tolerance * target) << "seed " << seed << " placement " << static_cast<int>(p);
+        // What was recorded is what the trees measure.
+        EXPECT_DOUBLE_EQ(forest_stats(w, 0, 100).corridor_width, s.corridor_width);
+      }
+    }
+  }
+}
+
+TEST(Forest, MeanFreePathTargetOverSeeds) {
+  for (int seed = 1; seed <= 10; ++seed) {
+    ForestConfig c = strip(100, 30, {DensitySpec::Kind::mean_free_path, 12.0});
+    c.seed = seed;
+    const ForestStats s = generate_forest(c).regions.at(0).stats;
+    EXPECT_NEAR(s.mean_free_path, 12.0, 0.03 * 12.0);
+    EXPECT_NEAR(s.mean_free_path, 1 / (s.density * 2 * s.mean_radius), 1e-9);
+  }
+}
+
+TEST(Forest, SparseToDenseRegionsClearZonesAndRadii) {
+  ForestConfig c = strip(120, 24, {});
+  c.regions = {{0, 60, {DensitySpec::Kind::corridor_width, 8.13}}, {60, 120, {DensitySpec::Kind::corridor_width, 1.91}}};
+  c.clear_radius = 3;
+  c.radius = {0.25, 0.08, 0.1, 0.5};
+  for (int seed = 1; seed <= 5; ++seed) {
+    c.seed = seed;
+    const World w = generate_forest(c);
+    ASSERT_EQ(w.regions.size(), 2u);
+    // The sparse region holds only a handful of trees, so its statistic moves in steps.
+    EXPECT_NEAR(w.regions[0].stats.corridor_width, 8.13, 0.15 * 8.13);
+    EXPECT_NEAR(w.regions[1].stats.corridor_width, 1.91, 0.12);
+    EXPECT_GT(w.regions[1].stats.density, 5 * w.regions[0].stats.density);
+    for (const auto& t : w.trees) {
+      EXPECT_GE(t.radius, 0.1);
+      EXPECT_LE(t.radius, 0.5);
+      EXPECT_GE(std::hypot(t.x - (*c.start)[0], t.y - (*c.start)[1]) - t.radius, 3.0);
+      EXPECT_GE(std::hypot(t.x - (*c.goal)[0], t.y - (*c.goal)[1]) - t.radius, 3.0);
+    }
+    EXPECT_FALSE(world_collides(w, *w.start, 2.9));
+    EXPECT_FALSE(world_collides(w, *w.goal, 2.9));
+  }
+}
+
+TEST(Forest, HardCoreKeepsMinimumGap) {
+  ForestConfig c = strip(50, 20, {DensitySpec::Kind::trees_per_m2, 0.15}, Placement::hard_core);
+  c.min_gap = 1.0;
+  const World w = generate_forest(c);
+  for (std::size_t i = 0; i < w.trees.size(); ++i)
+    for (std::size_t j = i + 1; j < w.trees.size(); ++j) {
+      const auto &a = w.trees[i], &b = w.trees[j];
+      ASSERT_GE(std::hypot(a.x - b.x, a.y - b.y) - a.radius - b.radius, 1.0);
+    }
+  c.min_gap = 5.0;  // impossible at this density
+  EXPECT_THROW(generate_forest(c), InvalidArgument);
+}
+
+TEST(ObstacleField, CountSizeSpacingAndClearZone) {
+  ObstacleFieldConfig c;
+  c.lower = v2(0, 0);
+  c.upper = v2(60, 60);
+  c.start = v2(5, 10);
+  c.goal = v2(55, 50);
+  c.count = 60;
+  c.size_min = 1;
+  c.size_max = 3;
+  c.min_spacing = 1.5;
+  c.clear_radius = 3;
+  for (int seed = 1; seed <= 10; ++seed) {
+    c.seed = seed;
+    const World w = generate_obstacle_field(c);
+    ASSERT_EQ(w.boxes.size(), 60u);
+    for (const auto& b : w.boxes) {
+      const double s = b.upper[0] - b.lower[0];
+      EXPECT_NEAR(s, b.upper[1] - b.lower[1], 1e-12);
+      EXPECT_GE(s, 1 - 1e-12);
+      EXPECT_LE(s, 3 + 1e-12);
+      EXPECT_GE(b.lower[0], 0);
+      EXPECT_LE(b.upper[1], 60);
+    }
+    for (std::size_t i = 0; i < w.boxes.size(); ++i)
+      for (std::size_t j = i + 1; j < w.boxes.size(); ++j) {
+        // Bounding circles at least min_spacing apart, so the boxes are too.
+        const VecX ci = (w.boxes[i].lower + w.boxes[i].upper) / 2, cj = (w.boxes[j].lower + w.boxes[j].upper) / 2;
+        const double ri = (w.boxes[i].upper - w.boxes[i].lower).norm() / 2, rj = (w.boxes[j].upper - w.boxes[j].lower).norm() / 2;
+        ASSERT_GE((ci - cj).norm() - ri - rj, 1.5 - 1e-9);
+      }
+    EXPECT_FALSE(world_collides(w, *w.start, 3.0));
+    EXPECT_FALSE(world_collides(w, *w.goal, 3.0));
+  }
+  c.shape = ObstacleShape::cylinders;
+  const World cyl = generate_obstacle_field(c);
+  EXPECT_EQ(cyl.trees.size(), 60u);
+  c.count = 100000;
+  EXPECT_THROW(generate_obstacle_field(c), InvalidArgument);
+}
+
+TEST(GeneratorConfig, RoundTripAndRejection) {
+  GeneratorConfig gc;
+  gc.kind = "forest";
+  gc.forest = strip(120, 24, {});
+  gc.forest.regions = {{0, 60, {DensitySpec::Kind::corridor_width, 8.13}}, {60, 120, {DensitySpec::Kind::mean_free_path, 3}}};
+  gc.forest.seed = 99;
+  const std::string text = generator_config_to_yaml(gc);
+  EXPECT_EQ(generator_config_to_yaml(parse_generator_config(text)), text);
+  // The world echoes its config, which regenerates the same world.
+  const World w = generate(gc);
+  EXPECT_EQ(world_to_yaml(generate(parse_generator_config(w.generator))), world_to_yaml(w));
+  GeneratorConfig field;
+  field.kind = "obstacle_field";
+  field.field.upper = v2(10, 10);
+  field.field.count = 3;
+  const std::string ft = generator_config_to_yaml(field);
+  EXPECT_EQ(generator_config_to_yaml(parse_generator_config(ft)), ft);
+
+  auto rejects = [](const std::string& t, const std::string& fragment) {
+    try {
+      parse_generator_config(t, "gen.yaml");
+      ADD_FAILURE() << "accepted: " << t;
+    } catch (const FormatError& e) {
+      EXPECT_THAT(e.what(), testing::HasSubstr("gen.yaml"));
+      EXPECT_THAT(e.what(), testing::HasSubstr(fragment));
+    }
+  };
+  const std::string b = "dim: 2\nbounds: {lower: [0, 0], upper: [10, 10]}\n";
+  rejects("generator: forest\n" + b, "density: missing");
+  rejects("generator: desert\n" + b, "generator: 'desert'");
+  rejects("generator: forest\n" + b + "density: {trees_per_acre: 3}\n", "unknown density kind");
+  rejects("generator: forest\n" + b + "density: {trees_per_m2: -3}\n", "must be positive");
+  rejects("generator: forest\n" + b + "density: {trees_per_m2: 0.1}\nplacement: random\n", "placement");
+  rejects("generator: forest\n" + b + "density: {trees_per_m2: 0.1}\nregions: [{x_min: 5, x_max: 20, density: {trees_per_m2: 1}}]\n",
+          "region 0");
+  rejects("generator: forest\n" + b + "density: {trees_per_m2: 0.1}\nradius: {mean: 0.2, min: 0.3, max: 0.4}\n", "min <= mean");
+  rejects("generator: forest\n" + b + "density: {trees_per_m2: 0.1}\nstart: [1]\n", "start: must have 2 values");
+  rejects("generator: obstacle_field\n" + b, "count: missing");
+  rejects("generator: obstacle_field\n" + b + "count: 5\nsize: {min: 3, max: 1}\n", "size");
+  rejects("generator: obstacle_field\n" + b + "count: 5\ncolour: red\n", "colour: unknown field");
+}
+
+}  // namespace
+}  // namespace canopy
