@@ -52,6 +52,14 @@ Lattice read_lattice(const std::string& path);
 /// Reads canopy's own format only.
 Lattice read_canopy_lattice(const std::string& path);
 
+struct AuthorsImportOptions {
+  /// Drop edges whose polynomial breaks the file's own limits (kept and counted by default:
+  /// about half of complex_test.json's edges break them slightly).
+  bool drop_limit_violations = false;
+  /// Relative tolerance of the limit and cost checks.
+  double tolerance = 1e-6;
+};
+
 /// What the importer found in an authors' JSON lattice (nothing is trusted blindly).
 struct AuthorsImportReport {
   std::string file;
@@ -79,8 +87,11 @@ struct AuthorsImportReport {
   std::size_t edges_breaking_vmax = 0;
   std::size_t edges_breaking_amax = 0;
   std::size_t edges_breaking_jmax = 0;
+  std::size_t edges_dropped_for_limits = 0;  ///< with AuthorsImportOptions::drop_limit_violations
   double worst_limit_ratio = 0;        ///< max over edges of max |derivative| / its bound
-  std::size_t vertices_outside_limits = 0;
+  /// Largest |polynomial - stored state| at t = 0 and t = T, per derivative 0..q-1.
+  std::vector<double> max_endpoint_error;
+  double tile_period = 0;              ///< 2 * max_state[0], checked against every tiled end state
   /// Stored cost vs. our cost of the stored polynomial, rho*T + integral |u|^2
   /// (u = the input derivative: acceleration for q = 2, jerk for q = 3).
   std::size_t costs_checked = 0;
@@ -90,7 +101,10 @@ struct AuthorsImportReport {
   std::size_t costs_matching_rho_T = 0;    ///< rho*T + integral |u|^2 (canopy's)
   std::size_t costs_matching_rho_T2 = 0;   ///< rho*T^2 + integral |u|^2
   std::size_t costs_matching_time_only = 0;  ///< rho*T alone (effort left out)
-  std::size_t dispersion_entries_infinite = 0;
+  std::size_t costs_matching_euclidean = 0;  ///< |end_state - start_state| (EuclideanMotionPrimitive)
+  double mean_cost_relative_difference = 0;
+  std::size_t dispersion_entries_infinite = 0;  ///< the leading 0 placeholder, read as unknown (+inf)
+  double edge_factor = 0;              ///< chosen so the full set keeps every imported edge
   bool searchable = false;             ///< polynomials for every edge
   std::vector<std::string> notes;      ///< human-readable findings
 };
@@ -102,6 +116,11 @@ struct AuthorsImportReport {
 /// its stored costs and is marked unsearchable. Throws FormatError naming the field on
 /// malformed input (or a polynomial above degree 7).
 Lattice import_authors_lattice(const std::string& path, AuthorsImportReport* report = nullptr);
+Lattice import_authors_lattice(const std::string& path, const AuthorsImportOptions& options,
+                               AuthorsImportReport* report = nullptr);
+/// The same from JSON text already in memory (`name` is used in messages).
+Lattice import_authors_lattice_text(const std::string& text, const std::string& name,
+                                    const AuthorsImportOptions& options = {}, AuthorsImportReport* report = nullptr);
 
 /// The report as JSON text (the `canopy lattice import --json` output) and as a short
 /// human-readable summary.
