@@ -174,7 +174,7 @@ Lattice import_authors_lattice_text(const std::string& text, const std::string& 
   P.software_version = "dispersion_motion_planning (authors' Python)";
   L.origin = fmt::format("authors JSON {} ({})", std::filesystem::path(name).filename().string(), rep.mp_type);
   rep.tiles = rep.tiled ? (d == 2 ? 9 : 27) : 1;
-  rep.tile_period = 2.0 * P.pmax;
+  rep.tile_period = rep.tiled ? 2.0 * P.pmax : 0.0;
 
   // ---- vertices ----
   const json& jv = cx.req(j, "vertices");
