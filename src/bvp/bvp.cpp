@@ -93,6 +93,183 @@ namespace {
 
 using bvp_detail::kMaxCandidates;
 
+constexpr int kMaxN = 16;  // coefficients (degree 15)
+
+/// binom[n][k]
+struct Binomials {
+  double v[kMaxN][kMaxN];
+  constexpr Binomials() : v{} {
+    for (int n = 0; n < kMaxN; ++n) {
+      v[n][0] = 1;
+      for (int k = 1; k <= n; ++k) v[n][k] = v[n - 1][k - 1] + (k <= n - 1 ? v[n - 1][k] : 0);
+    }
+  }
+};
+constexpr Binomials kBinom;
+
+/// p(t) and p'(t) by Horner.
+inline void eval2(const double* c, int n, double t, double& p, double& dp) {
+  p = c[n - 1];
+  dp = 0;
+  for (int k = n - 2; k >= 0; --k) {
+    dp = dp * t + p;
+    p = p * t + c[k];
+  }
+}
+
+inline double horner(const double* c, int n, double t) {
+  double p = c[n - 1];
+  for (int k = n - 2; k >= 0; --k) p = p * t + c[k];
+  return p;
+}
+
+/// Bernstein coefficients on [0, 1] of the power-basis polynomial c (size n).
+inline void to_bernstein(const double* c, int n, double* b) {
+  const int d = n - 1;
+  for (int i = 0; i <= d; ++i) {
+    double s = 0;
+    for (int j = 0; j <= i; ++j) s += kBinom.v[i][j] / kBinom.v[d][j] * c[j];
+    b[i] = s;
+  }
+}
+
+inline int sign_changes(const double* b, int n) {
+  int v = 0, prev = 0;
+  for (int i = 0; i < n; ++i) {
+    const int sg = (b[i] > 0) - (b[i] < 0);
+    if (sg != 0) {
+      if (prev != 0 && sg != prev) ++v;
+      prev = sg;
+    }
+  }
+  return v;
+}
+
+/// The single root of p (power basis, size n) in (lo, hi), where p has sign `slo` just right
+/// of lo and the opposite sign just left of hi (p may vanish at the ends themselves).
+double bracketed_root(const double* c, int n, double lo, double hi, int slo) {
+  double t = 0.5 * (lo + hi);
+  for (int it = 0; it < 80; ++it) {
+    double f, df;
+    eval2(c, n, t, f, df);
+    if (f == 0) return t;
+    if ((f > 0 ? 1 : -1) == slo) lo = t; else hi = t;
+    double next = df != 0 ? t - f / df : 0.5 * (lo + hi);
+    if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
+    if (std::abs(next - t) <= 2e-16 * std::abs(t) || hi - lo <= 2e-16 * std::abs(t)) return next;
+    t = next;
+  }
+  return t;
+}
+
+int first_sign(const double* b, int n) {
+  for (int i = 0; i < n; ++i)
+    if (b[i] != 0) return b[i] > 0 ? 1 : -1;
+  return 0;
+}
+
+/// Roots in the open interval (lo, hi) of the polynomial with Bernstein coefficients b on it
+/// (c: the same polynomial in the power basis, for refinement). Descartes' rule for the
+/// Bernstein basis: the sign changes of b (zeros skipped) bound the number of roots inside.
+void bern_isolate(const double* c, int n, const double* b, double lo, double hi, int depth, double* out,
+                  int& count) {
+  const int v = sign_changes(b, n);
+  if (v == 0) return;
+  if (v == 1) {
+    out[count++] = bracketed_root(c, n, lo, hi, first_sign(b, n));
+    return;
+  }
+  const double mid = 0.5 * (lo + hi);
+  if (depth >= 52 || !(mid > lo && mid < hi)) {  // a cluster (multiple root): report it once
+    out[count++] = mid;
+    return;
+  }
+  // de Casteljau split at the midpoint.
+  double left[kMaxN], right[kMaxN], w[kMaxN];
+  for (int i = 0; i < n; ++i) w[i] = b[i];
+  for (int r = 0; r < n; ++r) {
+    left[r] = w[0];
+    right[n - 1 - r] = w[n - 1 - r];
+    for (int i = 0; i < n - 1 - r; ++i) w[i] = 0.5 * (w[i] + w[i + 1]);
+  }
+  bern_isolate(c, n, left, lo, mid, depth + 1, out, count);
+  if (left[n - 1] == 0) out[count++] = mid;  // exactly at the split point
+  bern_isolate(c, n, right, mid, hi, depth + 1, out, count);
+}
+
+/// Real roots of c (power basis, size n <= 16) in the open interval (0, 1), ascending (a
+/// multiple root once); returns how many.
+int roots01(const double* c, int n, double* out) {
+  double scale = 0;
+  for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(c[i]));
+  if (scale == 0 || !std::isfinite(scale)) return 0;
+  while (n > 1 && std::abs(c[n - 1]) <= 1e-15 * scale) --n;
+  if (n <= 1) return 0;
+  if (n == 2) {
+    const double r = -c[0] / c[1];
+    if (r > 0 && r < 1) { out[0] = r; return 1; }
+    return 0;
+  }
+  double b[kMaxN];
+  to_bernstein(c, n, b);
+  int count = 0;
+  bern_isolate(c, n, b, 0.0, 1.0, 0, out, count);
+  return count;
+}
+
+/// True when |P(s)| <= bound on all of [0, 1] (P power basis, size n <= 6); exact: end values,
+/// then the Bernstein hull as a shortcut, then the critical points.
+bool within(const double* P, int n, double bound) {
+  double p1 = 0;
+  for (int i = 0; i < n; ++i) p1 += P[i];
+  if (std::abs(P[0]) > bound || std::abs(p1) > bound) return false;
+  if (n <= 2) return true;
+  double b[kMaxN];
+  to_bernstein(P, n, b);
+  bool hull = true;
+  for (int i = 1; i + 1 < n; ++i) hull = hull && std::abs(b[i]) <= bound;
+  if (hull) return true;
+  double d[kMaxN], r[kMaxN];
+  for (int i = 1; i < n; ++i) d[i - 1] = i * P[i];
+  int nr = 0;
+  if (n == 3) {
+    if (d[1] != 0) {
+      const double s = -d[0] / d[1];
+      if (s > 0 && s < 1) r[nr++] = s;
+    }
+  } else if (n == 4 && d[2] != 0) {
+    // Quadratic d0 + d1 s + d2 s^2, stable formula.
+    const double disc = d[1] * d[1] - 4 * d[2] * d[0];
+    if (disc >= 0) {
+      const double qq = -0.5 * (d[1] + std::copysign(std::sqrt(disc), d[1]));
+      const double s1 = qq / d[2];
+      const double s2 = qq != 0 ? d[0] / qq : s1;
+      if (s1 > 0 && s1 < 1) r[nr++] = s1;
+      if (s2 > 0 && s2 < 1) r[nr++] = s2;
+    }
+  } else {
+    nr = roots01(d, n - 1, r);
+  }
+  for (int i = 0; i < nr; ++i)
+    if (std::abs(horner(P, n, r[i])) > bound) return false;
+  return true;
+}
+
+/// Real roots of c in (0, Tmax] (T = Tmax u, u in [0, 1]).
+int roots_upto(const double* c, int n, double Tmax, double* out) {
+  double sc[kMaxN];
+  double f = 1;
+  for (int i = 0; i < n; ++i) {
+    sc[i] = c[i] * f;
+    f *= Tmax;
+  }
+  const int nr = roots01(sc, n, out);
+  int m = 0;
+  for (int i = 0; i < nr; ++i)
+    if (out[i] > 0) out[m++] = out[i] * Tmax;
+  return m;
+}
+
 double effort_from(const std::array<double, 6>& K, double T) {
   const double u = 1.0 / T;
   // Horner in u = 1/T: k1 u + k2 u^2 + ... + k5 u^5.
@@ -103,7 +280,7 @@ double effort_from(const std::array<double, 6>& K, double T) {
 /// Appends the positive roots (<= Tmax) of the T-polynomial c (ascending, size n).
 void add_roots(const double* c, int n, double Tmax, double* out, int& count) {
   std::array<double, 16> r{};
-  const int nr = real_roots(std::span<const double>(c, n), 0.0, Tmax, r.data());
+  const int nr = roots_upto(c, n, Tmax, r.data());
   for (int i = 0; i < nr; ++i)
     if (r[i] > 0 && r[i] <= Tmax && count < kMaxCandidates) out[count++] = r[i];
 }
@@ -172,7 +349,7 @@ void interior_candidates(const double* a, const double* b, const double* c, int 
     const double* x = za ? b : a;
     const double* y = za ? c : b;
     const int m = wronskian(x, y, n, w1.data());
-    const int nr = real_roots(std::span<const double>(w1.data(), m), 0.0, 1.0, roots.data());
+    const int nr = roots01(w1.data(), m, roots.data());
     for (int i = 0; i < nr; ++i) {
       const double s = roots[i];
       const double xs = poly_eval(std::span<const double>(x, n), s);
@@ -191,7 +368,7 @@ void interior_candidates(const double* a, const double* b, const double* c, int 
   const int nR = poly_mul(w1.data(), m, w1.data(), m, R.data());
   poly_mul(w2.data(), m, w3.data(), m, tmp.data());
   for (int i = 0; i < nR; ++i) R[i] -= tmp[i];
-  const int nr = real_roots(std::span<const double>(R.data(), nR), 0.0, 1.0, roots.data());
+  const int nr = roots01(R.data(), nR, roots.data());
   for (int i = 0; i < nr; ++i) {
     const double s = roots[i];
     const double wac = poly_eval(std::span<const double>(w1.data(), m), s);
@@ -232,13 +409,12 @@ bool Problem::feasible(const Limits& lim, double T) const {
   for (int k = 1; k <= q; ++k) {
     const double L = lim.of(k);
     if (!std::isfinite(L)) continue;
-    const double bound = L * (1 + kLimitTol) * std::pow(T, k);
+    const double bound = L * (1 + kLimitTol) * (k == 1 ? T : k == 2 ? T * T : T * T * T);
     for (int ax = 0; ax < dim; ++ax) {
       const AxisPoly& a = axis[ax];
       const int n = a.size[k];
       for (int m = 0; m < n; ++m) P[m] = a.A[k][m] + T * (a.B[k][m] + T * a.C[k][m]);
-      const Extremum e = poly_extrema(std::span<const double>(P.data(), n), 0.0, 1.0);
-      if (e.max > bound || e.min < -bound) return false;
+      if (!within(P.data(), n, bound)) return false;
     }
   }
   return true;
@@ -396,10 +572,11 @@ BvpResult BvpSolver::solve_unconstrained(const State& from, const State& to) con
   if (!p.setup(dyn_, from, to)) return invalid_result();
   if (p.identical) return make_result(p, opt_.rho, 0.0);
   std::array<double, 8> T{};
-  // Positive roots of the stationarity polynomial are below its Cauchy bound.
+  // Positive roots of rho T^(m+1) - sum i k_i T^(m-i) are below the Fujiwara bound
+  // 2 max_i (i |k_i| / rho)^(1 / (i + 1)).
   double bound = 0;
-  for (int i = 1; i <= 5; ++i) bound = std::max(bound, i * std::abs(p.K[i]) / opt_.rho);
-  const int n = p.stationary(opt_.rho, 1 + bound, T.data());
+  for (int i = 1; i <= 5; ++i) bound = std::max(bound, std::pow(i * std::abs(p.K[i]) / opt_.rho, 1.0 / (i + 1)));
+  const int n = p.stationary(opt_.rho, 2 * bound * (1 + 1e-12), T.data());
   int best = -1;
   double bc = kInf;
   for (int i = 0; i < n; ++i) {
