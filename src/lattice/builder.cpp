@@ -45,6 +45,85 @@ std::vector<TileShift> tile_shifts(const LatticeParams& params) {
   return out;
 }
 
+CostBound::CostBound(const LatticeParams& params)
+    : dim_(params.dynamics.dim),
+      order_(params.dynamics.order),
+      rho_(params.rho),
+      vmax_(params.dynamics.limits.vmax),
+      amax_(params.dynamics.limits.amax),
+      jmax_(params.dynamics.limits.jmax),
+      max_duration_(params.max_duration) {}
+
+double CostBound::time_bound(const State& a, const State& b) const {
+  double t = 0;
+  for (int i = 0; i < dim_; ++i) {
+    t = std::max(t, std::abs(b(0, i) - a(0, i)) / vmax_);
+    t = std::max(t, std::abs(b(1, i) - a(1, i)) / amax_);
+    if (order_ == 3) t = std::max(t, std::abs(b(2, i) - a(2, i)) / jmax_);
+  }
+  return rho_ * t;
+}
+
+namespace {
+/// min of y^2 over y in [lo, hi].
+inline double min_square(double lo, double hi) {
+  if (lo <= 0 && hi >= 0) return 0;
+  return std::min(lo * lo, hi * hi);
+}
+}  // namespace
+
+bool CostBound::interval_at_least(const State& a, const State& b, double ta, double tb, double threshold,
+                                  int depth) const {
+  // On [ta, tb]: rho T >= rho ta and every effort term is bounded below by its smallest value.
+  double lb = rho_ * ta;
+  const double ua = 1.0 / tb, ub = 1.0 / ta;  // u = 1/T in [ua, ub]
+  for (int i = 0; i < dim_ && lb < threshold; ++i) {
+    if (order_ == 3) {
+      const double A = b(2, i) - a(2, i), dv = b(1, i) - a(1, i), dp = b(0, i) - a(0, i);
+      const double abar = 0.5 * (a(2, i) + b(2, i)), vs = a(1, i) + b(1, i);
+      // Y(T) = dv - abar T, linear.
+      const double y1 = dv - abar * ta, y2 = dv - abar * tb;
+      const double ymin2 = min_square(std::min(y1, y2), std::max(y1, y2));
+      // X(u) = 12 dp u^2 - 6 vs u + A, quadratic in u.
+      const auto X = [&](double u) { return (12 * dp * u - 6 * vs) * u + A; };
+      double xlo = std::min(X(ua), X(ub)), xhi = std::max(X(ua), X(ub));
+      if (dp != 0) {
+        const double uv = vs / (4 * dp);  // vertex of the parabola
+        if (uv > ua && uv < ub) {
+          const double xv = X(uv);
+          xlo = std::min(xlo, xv);
+          xhi = std::max(xhi, xv);
+        }
+      }
+      const double xmin2 = min_square(xlo, xhi);
+      lb += A * A * ua + 12 * ymin2 * ua * ua * ua + 5 * xmin2 * ua;
+    } else {
+      const double A = b(1, i) - a(1, i), dp = b(0, i) - a(0, i);
+      const double vbar = 0.5 * (a(1, i) + b(1, i));
+      const double y1 = dp - vbar * ta, y2 = dp - vbar * tb;
+      lb += A * A * ua + 12 * min_square(std::min(y1, y2), std::max(y1, y2)) * ua * ua * ua;
+    }
+  }
+  // A small relative margin absorbs rounding: never prune a solve that could tie.
+  if (lb >= threshold * (1 + 1e-9) + 1e-12) return true;
+  if (depth == 0) return false;
+  const double tm = std::sqrt(ta * tb);
+  return interval_at_least(a, b, ta, tm, threshold, depth - 1) && interval_at_least(a, b, tm, tb, threshold, depth - 1);
+}
+
+bool CostBound::at_least(const State& a, const State& b, double threshold) const {
+  if (!(threshold < kInf)) return false;
+  const double tlo_cost = time_bound(a, b);
+  if (tlo_cost >= threshold * (1 + 1e-9) + 1e-12) return true;
+  const double thi = std::min(threshold / rho_, max_duration_);
+  const double tlo = tlo_cost / rho_;
+  if (tlo >= thi) return thi < threshold / rho_ && tlo > max_duration_;  // no duration in range at all
+  if (tlo < 1e-6 * thi) return false;  // (nearly) identical states: no useful bound near T = 0
+  // (0, tlo) is excluded by the limits; durations above thi cost >= threshold by rho T alone
+  // (or exceed max_duration).
+  return interval_at_least(a, b, tlo, thi, threshold, 5);
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -68,29 +147,27 @@ struct Counters {
   std::uint64_t solves = 0, pruned = 0;
 };
 
-/// Cost lower bounds: every feasible primitive keeps |v_i| <= vmax, so T >= |dp|_inf / vmax
-/// and C >= rho T; then the solver's own bound.
+/// Prunes solves: the lattice's CostBound first, then the solver's own lower bound.
 struct Bounder {
   const BvpSolver& solver;
-  double rho_over_vmax;
-  double operator()(const State& a, const State& b) const {
-    const double cheap = rho_over_vmax * (a.pos() - b.pos()).cwiseAbs().maxCoeff();
-    return cheap;
+  CostBound bound;
+  /// True when C(a, b) >= threshold for sure.
+  bool at_least(const State& a, const State& b, double threshold) const {
+    return bound.at_least(a, b, threshold) || solver.lower_bound(a, b) >= threshold;
   }
-  double full(const State& a, const State& b, double cheap) const { return std::max(cheap, solver.lower_bound(a, b)); }
 };
 
 /// Lowers sample x's score with the vertex copies vt (exact: a solve is skipped only when a
-/// lower bound shows it cannot lower the minimum it feeds).
+/// bound shows it cannot lower the minimum it feeds).
 void update_score(const Bounder& lb, DispersionKind kind, const State& x, const std::vector<State>& vt, Score& s,
                   Counters& c) {
   const BvpSolver& solver = lb.solver;
   for (const State& v : vt) {
-    const double cheap = lb(x, v);  // symmetric in x, v
     if (kind == DispersionKind::symmetric) {
-      if (cheap >= s.sym) { ++c.pruned; continue; }
-      const double b = std::max(lb.full(x, v, cheap), solver.lower_bound(v, x));
-      if (b >= s.sym) { ++c.pruned; continue; }
+      if (lb.at_least(x, v, s.sym) || lb.at_least(v, x, s.sym)) {
+        ++c.pruned;
+        continue;
+      }
       ++c.solves;
       const auto r1 = solver.solve(x, v);
       if (!r1.ok() || r1.cost >= s.sym) continue;
@@ -100,19 +177,15 @@ void update_score(const Bounder& lb, DispersionKind kind, const State& x, const 
       s.sym = std::min(s.sym, std::max(r1.cost, r2.cost));
       continue;
     }
-    if (cheap < s.to) {
-      if (lb.full(x, v, cheap) < s.to) {
-        ++c.solves;
-        const auto r = solver.solve(x, v);
-        if (r.ok() && r.cost < s.to) s.to = r.cost;
-      } else {
-        ++c.pruned;
-      }
+    if (!lb.at_least(x, v, s.to)) {
+      ++c.solves;
+      const auto r = solver.solve(x, v);
+      if (r.ok() && r.cost < s.to) s.to = r.cost;
     } else {
       ++c.pruned;
     }
     if (kind == DispersionKind::both_ways) {
-      if (cheap < s.from && lb.full(v, x, cheap) < s.from) {
+      if (!lb.at_least(v, x, s.from)) {
         ++c.solves;
         const auto r = solver.solve(v, x);
         if (r.ok() && r.cost < s.from) s.from = r.cost;
@@ -150,7 +223,7 @@ bool tile_is_zero(const TileOffset& t) { return t[0] == 0 && t[1] == 0 && t[2] =
 std::vector<double> coverage_costs(const LatticeParams& params, const std::vector<State>& vertices,
                                    const std::vector<State>& samples) {
   const BvpSolver solver(params.dynamics, params.bvp_options());
-  const Bounder lb{solver, params.rho / params.dynamics.limits.vmax};
+  const Bounder lb{solver, CostBound(params)};
   const auto shifts = tile_shifts(params);
   std::vector<std::vector<State>> vt;
   vt.reserve(vertices.size());
@@ -184,7 +257,7 @@ BuildResult build_lattice_with_report(const BuildConfig& cfg, const BuildProgres
   if (params.software_version.empty()) params.software_version = "canopy";
   const auto& dyn = params.dynamics;
   const BvpSolver solver(dyn, params.bvp_options());
-  const Bounder lb{solver, params.rho / dyn.limits.vmax};
+  const Bounder lb{solver, CostBound(params)};
   const auto report = [&](BuildStatus::Phase phase, std::size_t done, std::size_t total, double disp) {
     if (progress.callback) progress.callback(BuildStatus{phase, done, total, disp, seconds_since(t0)});
   };
@@ -273,8 +346,7 @@ BuildResult build_lattice_with_report(const BuildConfig& cfg, const BuildProgres
           for (const auto& s : shifts) {
             if (j == i && tile_is_zero(s.tile)) continue;
             const State b = vertices[j].translated(s.shift);
-            const double cheap = lb(a, b);
-            if (cheap > thr || solver.lower_bound(a, b) > thr) continue;
+            if (lb.bound.at_least(a, b, thr * (1 + 1e-9) + 1e-12) || solver.lower_bound(a, b) > thr) continue;
             ++solves;
             const auto res = solver.solve(a, b, seg);
             if (!res.ok() || res.cost > thr) continue;

@@ -261,3 +261,36 @@ TEST(Builder, ProgressReportsEveryVertex) {
 
 }  // namespace
 }  // namespace canopy
+
+namespace canopy {
+namespace {
+
+TEST(CostBound, NeverAboveTheBvpCostAndOftenUseful) {
+  for (const int order : {2, 3}) {
+    SCOPED_TRACE(order);
+    auto cfg = tiny_config(DispersionKind::both_ways, true, 2, order);
+    const auto& p = cfg.params;
+    const BvpSolver solver(p.dynamics, p.bvp_options());
+    const CostBound bound(p);
+    const auto samples = dense_samples(p, solver, 150, 11).states;
+    int pruned = 0, checked = 0;
+    for (std::size_t i = 0; i < samples.size(); ++i)
+      for (std::size_t j = 0; j < samples.size(); j += 3) {
+        if (i == j) continue;
+        const auto r = solver.solve(samples[i], samples[j]);
+        for (const double thr : {5.0, 20.0, 40.0, 80.0}) {
+          ++checked;
+          if (!bound.at_least(samples[i], samples[j], thr)) continue;
+          ++pruned;
+          if (r.ok()) {
+            EXPECT_GE(r.cost, thr) << samples[i].to_string() << " -> " << samples[j].to_string();
+          }
+        }
+        EXPECT_LE(bound.time_bound(samples[i], samples[j]), r.ok() ? r.cost : kInf);
+      }
+    EXPECT_GT(pruned, checked / 4);
+  }
+}
+
+}  // namespace
+}  // namespace canopy

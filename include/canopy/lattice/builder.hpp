@@ -85,6 +85,28 @@ std::vector<TileShift> tile_shifts(const LatticeParams& params);
 std::vector<double> coverage_costs(const LatticeParams& params, const std::vector<State>& vertices,
                                    const std::vector<State>& samples);
 
+/// A rigorous, cheap test "C(from, to) >= threshold" used to skip BVP solves. The constrained
+/// optimum costs at least the unconstrained one, min_T rho T + J(T), whose effort is, per axis,
+/// a sum of squares of the end-state residuals projected on the orthogonal (Legendre) basis:
+/// q = 3: J = A^2/T + 12 Y^2/T^3 + 5 X^2/T with A = a1 - a0, Y = dv - (a0 + a1) T / 2,
+/// X = 12 dp/T^2 - 6 (v0 + v1)/T + A; q = 2: J = A^2/T + 12 Y^2/T^3 with A = dv,
+/// Y = dp - (v0 + v1) T / 2. Each term is bounded below on an interval of T by interval
+/// arithmetic, refining by bisection, over [T_lo, min(threshold / rho, max_duration)] where
+/// T_lo comes from |dp| <= vmax T, |dv| <= amax T (and |da| <= jmax T).
+class CostBound {
+ public:
+  explicit CostBound(const LatticeParams& params);
+  /// True only when every primitive from -> to costs >= threshold (or none exists).
+  bool at_least(const State& from, const State& to, double threshold) const;
+  /// rho * T_lo (the duration bound alone).
+  double time_bound(const State& from, const State& to) const;
+
+ private:
+  bool interval_at_least(const State& from, const State& to, double ta, double tb, double threshold, int depth) const;
+  int dim_, order_;
+  double rho_, vmax_, amax_, jmax_, max_duration_;
+};
+
 /// A fresh-sample estimate of the dispersion of the first k vertices.
 struct DispersionEstimate {
   std::size_t vertices = 0;
