@@ -1,0 +1,34 @@
+# libFuzzer targets for every file reader and the command-line state parser (docs/fuzzing.md).
+# Built by scripts/fuzz.sh with clang, which also compiles the libraries with
+# -fsanitize=fuzzer-no-link,address,undefined through CMAKE_CXX_FLAGS (flags added here would
+# not reach the libraries, which are defined before this directory).
+#   fuzz/<name>_fuzz.cpp  -> executable <name>_fuzz, seed corpus fuzz/corpus/<name>/
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "CANOPY_BUILD_FUZZERS needs clang (configure with CC=clang CXX=clang++; scripts/fuzz.sh does)")
+endif()
+
+set(CANOPY_FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+
+file(GLOB fuzz_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp)
+add_custom_target(canopy_fuzzers)
+foreach(src ${fuzz_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE canopy::lattice canopy::map)
+  target_compile_options(${name} PRIVATE ${CANOPY_FUZZ_FLAGS})
+  target_link_options(${name} PRIVATE ${CANOPY_FUZZ_FLAGS})
+  canopy_warnings(${name})
+  add_dependencies(canopy_fuzzers ${name})
+endforeach()
+
+# The command-line state parser lives in the app, not in a library: compile its one source.
+if(TARGET cli_state_fuzz)
+  target_sources(cli_state_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/apps/canopy/cli_util.cpp)
+  target_include_directories(cli_state_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/apps/canopy)
+endif()
+
+# Writes the binary lattice seeds of fuzz/corpus/lattice_file (a plain program, no fuzzer).
+add_executable(canopy_make_lattice_seeds tools/make_lattice_seeds.cpp)
+target_link_libraries(canopy_make_lattice_seeds PRIVATE canopy::lattice)
+canopy_warnings(canopy_make_lattice_seeds)

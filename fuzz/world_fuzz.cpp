@@ -1,0 +1,52 @@
+// libFuzzer target: canopy world YAML (canopy::parse_world). An accepted world must validate,
+// write and read back to the same text, rasterise (at a resolution giving a small grid) and
+// answer distance and statistics queries.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+
+#include "canopy/map/world.hpp"
+#include "fuzz_util.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  canopy::World w;
+  try {
+    w = canopy::parse_world(text, "fuzz.yaml");
+  } catch (const canopy::Error&) {
+    return 0;
+  }
+  try {
+    w.validate();
+  } catch (const canopy::Error& e) {
+    canopy_fuzz::property_failed("an accepted world does not validate", e.what());
+  }
+  const std::string yaml = canopy::world_to_yaml(w);
+  std::string again;
+  try {
+    again = canopy::world_to_yaml(canopy::parse_world(yaml, "<written>"));
+  } catch (const canopy::Error& e) {
+    canopy_fuzz::property_failed("a written world does not read back", e.what());
+  }
+  if (again != yaml) canopy_fuzz::property_failed("world round trip", "text differs");
+
+  double extent = 0;
+  for (int k = 0; k < w.dim; ++k) extent = std::max(extent, w.upper[k] - w.lower[k]);
+  const double res = extent / 32;
+  if (std::isfinite(res) && res > 0) {
+    try {
+      (void)canopy::rasterize(w, res);
+    } catch (const canopy::InvalidArgument&) {
+    }
+  }
+  canopy::VecX p = w.lower;
+  (void)canopy::obstacle_distance(w, p);
+  (void)canopy::world_collides(w, p, 0.5);
+  p = 0.5 * (w.lower + w.upper);
+  (void)canopy::obstacle_distance(w, p);
+  (void)canopy::world_collides(w, p, 0.5);
+  (void)canopy::forest_stats(w);
+  (void)canopy::forest_stats(w, w.lower[0], w.upper[0]);
+  return 0;
+}
