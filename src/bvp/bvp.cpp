@@ -107,6 +107,17 @@ struct Binomials {
 };
 constexpr Binomials kBinom;
 
+/// kToBern.v[d][i][j] = C(i, j) / C(d, j): power basis -> Bernstein basis of degree d on [0, 1].
+struct ToBernstein {
+  double v[kMaxN][kMaxN][kMaxN];
+  constexpr ToBernstein() : v{} {
+    for (int d = 0; d < kMaxN; ++d)
+      for (int i = 0; i <= d; ++i)
+        for (int j = 0; j <= i; ++j) v[d][i][j] = kBinom.v[i][j] / kBinom.v[d][j];
+  }
+};
+constexpr ToBernstein kToBern;
+
 /// p(t) and p'(t) by Horner.
 inline void eval2(const double* c, int n, double t, double& p, double& dp) {
   p = c[n - 1];
@@ -126,9 +137,10 @@ inline double horner(const double* c, int n, double t) {
 /// Bernstein coefficients on [0, 1] of the power-basis polynomial c (size n).
 inline void to_bernstein(const double* c, int n, double* b) {
   const int d = n - 1;
+  const auto& M = kToBern.v[d];
   for (int i = 0; i <= d; ++i) {
     double s = 0;
-    for (int j = 0; j <= i; ++j) s += kBinom.v[i][j] / kBinom.v[d][j] * c[j];
+    for (int j = 0; j <= i; ++j) s += M[i][j] * c[j];
     b[i] = s;
   }
 }
@@ -147,8 +159,13 @@ inline int sign_changes(const double* b, int n) {
 
 /// The single root of p (power basis, size n) in (lo, hi), where p has sign `slo` just right
 /// of lo and the opposite sign just left of hi (p may vanish at the ends themselves).
-double bracketed_root(const double* c, int n, double lo, double hi, int slo) {
+double bracketed_root(const double* c, int n, double lo, double hi, int slo, double flo, double fhi) {
+  // Start at the secant point of the end values (the Bernstein end coefficients).
   double t = 0.5 * (lo + hi);
+  if (flo != 0 && fhi != 0 && (flo > 0) != (fhi > 0)) {
+    const double x = lo - flo * (hi - lo) / (fhi - flo);
+    if (x > lo && x < hi) t = x;
+  }
   for (int it = 0; it < 80; ++it) {
     double f, df;
     eval2(c, n, t, f, df);
@@ -156,7 +173,8 @@ double bracketed_root(const double* c, int n, double lo, double hi, int slo) {
     if ((f > 0 ? 1 : -1) == slo) lo = t; else hi = t;
     double next = df != 0 ? t - f / df : 0.5 * (lo + hi);
     if (!(next > lo && next < hi)) next = 0.5 * (lo + hi);
-    if (std::abs(next - t) <= 2e-16 * std::abs(t) || hi - lo <= 2e-16 * std::abs(t)) return next;
+    // 1e-13 relative: callers polish (resultant roots) or need no more (flat extrema).
+    if (std::abs(next - t) <= 1e-13 * std::abs(t) || hi - lo <= 1e-13 * std::abs(t)) return next;
     t = next;
   }
   return t;
@@ -171,12 +189,39 @@ int first_sign(const double* b, int n) {
 /// Roots in the open interval (lo, hi) of the polynomial with Bernstein coefficients b on it
 /// (c: the same polynomial in the power basis, for refinement). Descartes' rule for the
 /// Bernstein basis: the sign changes of b (zeros skipped) bound the number of roots inside.
+void bern_isolate_deflated(const double* c, int n, const double* b, int nb, double lo, double hi, int depth,
+                           double* out, int& count) {
+  const int v = sign_changes(b, nb);
+  if (v == 0) return;
+  if (v == 1) {
+    // Sign of p just right of lo: that of q times the sign of the removed factors (positive
+    // inside (0, 1)).
+    out[count++] = bracketed_root(c, n, lo, hi, first_sign(b, nb), b[0], b[nb - 1]);
+    return;
+  }
+  const double mid = 0.5 * (lo + hi);
+  if (depth >= 52 || !(mid > lo && mid < hi)) {
+    out[count++] = mid;
+    return;
+  }
+  double left[kMaxN], right[kMaxN], w[kMaxN];
+  for (int i = 0; i < nb; ++i) w[i] = b[i];
+  for (int r = 0; r < nb; ++r) {
+    left[r] = w[0];
+    right[nb - 1 - r] = w[nb - 1 - r];
+    for (int i = 0; i < nb - 1 - r; ++i) w[i] = 0.5 * (w[i] + w[i + 1]);
+  }
+  bern_isolate_deflated(c, n, left, nb, lo, mid, depth + 1, out, count);
+  if (left[nb - 1] == 0) out[count++] = mid;
+  bern_isolate_deflated(c, n, right, nb, mid, hi, depth + 1, out, count);
+}
+
 void bern_isolate(const double* c, int n, const double* b, double lo, double hi, int depth, double* out,
                   int& count) {
   const int v = sign_changes(b, n);
   if (v == 0) return;
   if (v == 1) {
-    out[count++] = bracketed_root(c, n, lo, hi, first_sign(b, n));
+    out[count++] = bracketed_root(c, n, lo, hi, first_sign(b, n), b[0], b[n - 1]);
     return;
   }
   const double mid = 0.5 * (lo + hi);
@@ -197,9 +242,13 @@ void bern_isolate(const double* c, int n, const double* b, double lo, double hi,
   bern_isolate(c, n, right, mid, hi, depth + 1, out, count);
 }
 
+int roots01(const double* c, int n, double* out, bool root_at_0 = false, bool root_at_1 = false);
+
 /// Real roots of c (power basis, size n <= 16) in the open interval (0, 1), ascending (a
-/// multiple root once); returns how many.
-int roots01(const double* c, int n, double* out) {
+/// multiple root once); returns how many. `root_at_0/1`: c is known to vanish there (exactly,
+/// by construction); the factor s or (1 - s) is divided out in the Bernstein basis so that
+/// rounding noise at the end cannot pose as roots.
+int roots01(const double* c, int n, double* out, bool root_at_0, bool root_at_1) {
   double scale = 0;
   for (int i = 0; i < n; ++i) scale = std::max(scale, std::abs(c[i]));
   if (scale == 0 || !std::isfinite(scale)) return 0;
@@ -212,8 +261,24 @@ int roots01(const double* c, int n, double* out) {
   }
   double b[kMaxN];
   to_bernstein(c, n, b);
+  int nb = n;
+  if (root_at_1 && nb > 2) {  // p = (1 - s) q: q_i = p_i d / (d - i)
+    const int d = nb - 1;
+    for (int i = 0; i < d; ++i) b[i] *= static_cast<double>(d) / (d - i);
+    --nb;
+  }
+  if (root_at_0 && nb > 2) {  // p = s q: q_i = p_(i+1) d / (i + 1)
+    const int d = nb - 1;
+    for (int i = 0; i < d; ++i) b[i] = b[i + 1] * static_cast<double>(d) / (i + 1);
+    --nb;
+  }
+  // Isolation runs on q's Bernstein coefficients, refinement on p (same interior roots).
   int count = 0;
-  bern_isolate(c, n, b, 0.0, 1.0, 0, out, count);
+  if (nb == n) {
+    bern_isolate(c, n, b, 0.0, 1.0, 0, out, count);
+  } else {
+    bern_isolate_deflated(c, n, b, nb, 0.0, 1.0, 0, out, count);
+  }
   return count;
 }
 
@@ -314,12 +379,20 @@ bool all_zero(const double* x, int n) {
 /// Newton on the 2x2 system F = 0, dF/ds = 0 (F = a + b T + c T^2, polynomials in s of size n)
 /// from (s, T): the resultant's roots carry rounding that a touching extremum amplifies.
 double polish(const double* a, const double* b, const double* c, int n, double s, double T) {
+  // Derivatives in s of a, b, c (sizes n, n - 1, n - 2).
+  double d[3][3][kMaxN];
+  const double* src[3] = {a, b, c};
+  for (int p = 0; p < 3; ++p) {
+    for (int m = 0; m < n; ++m) d[p][0][m] = src[p][m];
+    for (int m = 0; m + 1 < n; ++m) d[p][1][m] = (m + 1) * src[p][m + 1];
+    for (int m = 0; m + 2 < n; ++m) d[p][2][m] = (m + 1) * d[p][1][m + 1];
+  }
   for (int it = 0; it < 3; ++it) {
     double f[3] = {0, 0, 0}, fT[2] = {0, 0};  // F, F_s, F_ss; F_T, F_sT
     for (int k = 0; k < 3; ++k) {
-      const double ak = poly_eval_derivative(std::span<const double>(a, n), k, s);
-      const double bk = poly_eval_derivative(std::span<const double>(b, n), k, s);
-      const double ck = poly_eval_derivative(std::span<const double>(c, n), k, s);
+      const double ak = horner(d[0][k], n - k, s);
+      const double bk = horner(d[1][k], n - k, s);
+      const double ck = horner(d[2][k], n - k, s);
       f[k] = ak + T * (bk + T * ck);
       if (k < 2) fT[k] = bk + 2 * T * ck;
     }
@@ -352,10 +425,9 @@ void interior_candidates(const double* a, const double* b, const double* c, int 
     const int nr = roots01(w1.data(), m, roots.data());
     for (int i = 0; i < nr; ++i) {
       const double s = roots[i];
-      const double xs = poly_eval(std::span<const double>(x, n), s);
-      const double ys = poly_eval(std::span<const double>(y, n), s);
-      const double dx = poly_eval_derivative(std::span<const double>(x, n), 1, s);
-      const double dy = poly_eval_derivative(std::span<const double>(y, n), 1, s);
+      double xs, ys, dx, dy;
+      eval2(x, n, s, xs, dx);
+      eval2(y, n, s, ys, dy);
       const double T = std::abs(ys) >= std::abs(dy) ? -xs / ys : -dx / dy;
       if (std::isfinite(T) && T > 0 && T <= Tmax && count < kMaxCandidates) out[count++] = T;
     }
@@ -368,12 +440,14 @@ void interior_candidates(const double* a, const double* b, const double* c, int 
   const int nR = poly_mul(w1.data(), m, w1.data(), m, R.data());
   poly_mul(w2.data(), m, w3.data(), m, tmp.data());
   for (int i = 0; i < nR; ++i) R[i] -= tmp[i];
-  const int nr = roots01(R.data(), nR, roots.data());
+  // For velocity (q = 3) R vanishes at s = 0 and s = 1 by construction (A and C do).
+  const bool ends = a[0] == 0 && a[1] == 0 && c[0] == 0;
+  const int nr = roots01(R.data(), nR, roots.data(), ends && R[0] == 0, ends);
   for (int i = 0; i < nr; ++i) {
     const double s = roots[i];
-    const double wac = poly_eval(std::span<const double>(w1.data(), m), s);
-    const double wab = poly_eval(std::span<const double>(w2.data(), m), s);
-    const double wbc = poly_eval(std::span<const double>(w3.data(), m), s);
+    const double wac = horner(w1.data(), m, s);
+    const double wab = horner(w2.data(), m, s);
+    const double wbc = horner(w3.data(), m, s);
     // c' F - c F' = W_ac + W_bc T; a' F - a F' = -T (W_ab + W_ac T).
     double T = std::abs(wbc) >= std::abs(wac) ? -wac / wbc : -wab / wac;
     if (!std::isfinite(T) || !(T > 0)) continue;
@@ -390,7 +464,12 @@ bool Problem::setup(const Dynamics& dyn, const State& from, const State& to) {
   dim = dyn.dim;
   q = dyn.order;
   if (from.dim() != dim || to.dim() != dim || from.order() != q || to.order() != q) return false;
-  if (!dyn.admits(from) || !dyn.admits(to)) return false;
+  if (!from.is_finite() || !to.is_finite()) return false;
+  for (int k = 1; k < q; ++k) {  // inside the limits (Dynamics::admits, without its message)
+    const double bound = dyn.limits.of(k) + 1e-9;
+    for (int ax = 0; ax < dim; ++ax)
+      if (std::abs(from(k, ax)) > bound || std::abs(to(k, ax)) > bound) return false;
+  }
   identical = (from == to);
   for (int i = 0; i <= 5; ++i) K[i] = 0;
   for (int ax = 0; ax < dim; ++ax) {
@@ -422,10 +501,40 @@ bool Problem::feasible(const Limits& lim, double T) const {
 
 int Problem::candidates(const Limits& lim, double Tmax, double* out) const {
   int count = 0;
+  for (int k = 1; k <= q; ++k)
+    for (int ax = 0; ax < dim; ++ax) count += candidates(lim, Tmax, ax, k, out + count, kMaxCandidates - count);
+  return count;
+}
+
+std::uint32_t Problem::violations(const Limits& lim, double T, std::uint32_t mask, bool first_only) const {
+  std::uint32_t bad = 0;
+  if (!(T > 0) || !std::isfinite(T)) return mask;
+  std::array<double, kCoef> P{};
   for (int k = 1; k <= q; ++k) {
     const double L = lim.of(k);
     if (!std::isfinite(L)) continue;
+    const double bound = L * (1 + kLimitTol) * (k == 1 ? T : k == 2 ? T * T : T * T * T);
     for (int ax = 0; ax < dim; ++ax) {
+      const std::uint32_t bit = constraint_bit(ax, k);
+      if (!(mask & bit)) continue;
+      const AxisPoly& a = axis[ax];
+      const int n = a.size[k];
+      for (int m = 0; m < n; ++m) P[m] = a.A[k][m] + T * (a.B[k][m] + T * a.C[k][m]);
+      if (!within(P.data(), n, bound)) {
+        bad |= bit;
+        if (first_only) return bad;
+      }
+    }
+  }
+  return bad;
+}
+
+int Problem::candidates(const Limits& lim, double Tmax, int ax, int k, double* out, int capacity) const {
+  int count = 0;
+  const double L = lim.of(k);
+  if (!std::isfinite(L) || capacity < 64) return 0;
+  {
+    {
       const AxisPoly& a = axis[ax];
       const int n = a.size[k];  // P_k(s; T) = A + B T + C T^2, degree n - 1 in s; bound L T^k
       for (int sign = -1; sign <= 1; sign += 2) {
@@ -530,35 +639,41 @@ BvpResult BvpSolver::solve(const State& from, const State& to) const {
   const double rho = opt_.rho, Tmax = opt_.max_duration;
   const Limits& lim = dyn_.limits;
 
+  // Points that can be optimal: stationary points of C in (0, Tmax], Tmax, and the ends of the
+  // feasible intervals. Constraint generation: W is a set of constraints (axis, derivative);
+  // the minimum M of C over F_W (feasible for W) is the cheapest W-feasible candidate of W; if M
+  // keeps every limit it is optimal (F is a subset of F_W), else the constraints M breaks join W.
   std::array<double, bvp_detail::kMaxCandidates> T{};
   std::array<double, bvp_detail::kMaxCandidates> cost{};
   int n = p.stationary(rho, Tmax, T.data());
-  // Fast path: the cheapest stationary point is the unconstrained optimum on (0, Tmax].
-  // (C is decreasing at Tmax when no stationary point lies below it, so Tmax is a candidate.)
   T[n++] = Tmax;
-  int best = -1;
-  for (int i = 0; i < n; ++i) {
-    cost[i] = p.cost(rho, T[i]);
-    if (best < 0 || cost[i] < cost[best]) best = i;
+  std::uint32_t all = 0;
+  for (int k = 1; k <= p.q; ++k)
+    if (std::isfinite(lim.of(k)))
+      for (int ax = 0; ax < p.dim; ++ax) all |= Problem::constraint_bit(ax, k);
+  std::uint32_t W = 0;
+  for (;;) {
+    for (int i = 0; i < n; ++i) cost[i] = p.cost(rho, T[i]);
+    // Insertion sort by cost (small arrays).
+    for (int i = 1; i < n; ++i) {
+      const double t = T[i], c = cost[i];
+      int j = i - 1;
+      for (; j >= 0 && cost[j] > c; --j) { T[j + 1] = T[j]; cost[j + 1] = cost[j]; }
+      T[j + 1] = t;
+      cost[j + 1] = c;
+    }
+    int m = -1;
+    for (int i = 0; i < n; ++i)
+      if (p.violations(lim, T[i], W, true) == 0) { m = i; break; }
+    if (m < 0) return infeasible_result();  // F_W is empty, so is F
+    const std::uint32_t broken = p.violations(lim, T[m], all & ~W, false);
+    if (broken == 0) return make_result(p, rho, T[m]);
+    W |= broken;
+    for (int k = 1; k <= p.q; ++k)
+      for (int ax = 0; ax < p.dim; ++ax)
+        if (broken & Problem::constraint_bit(ax, k))
+          n += p.candidates(lim, Tmax, ax, k, T.data() + n, bvp_detail::kMaxCandidates - n);
   }
-  if (p.feasible(lim, T[best])) return make_result(p, rho, T[best]);
-
-  // General case: the optimum over the feasible set F (a union of closed intervals) lies at a
-  // stationary point inside F, at an end of an interval of F, or at Tmax. Ends of intervals are
-  // durations where an extremum of some derivative touches its limit: candidates.
-  n += p.candidates(lim, Tmax, T.data() + n);
-  n = std::min(n, bvp_detail::kMaxCandidates);
-  for (int i = 0; i < n; ++i) cost[i] = p.cost(rho, T[i]);
-  // Visit in increasing cost; the first feasible one is optimal.
-  std::array<int, bvp_detail::kMaxCandidates> idx{};
-  for (int i = 0; i < n; ++i) idx[i] = i;
-  std::sort(idx.begin(), idx.begin() + n, [&](int x, int y) { return cost[x] < cost[y]; });
-  for (int j = 0; j < n; ++j) {
-    const int i = idx[j];
-    if (i == best) continue;  // already tested
-    if (p.feasible(lim, T[i])) return make_result(p, rho, T[i]);
-  }
-  return infeasible_result();
 }
 
 BvpResult BvpSolver::solve(const State& from, const State& to, PolySegment& segment) const {

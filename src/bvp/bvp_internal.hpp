@@ -2,6 +2,7 @@
 // Internals of the BVP solver (not installed): the per-axis polynomials of the fixed-duration
 // optimum as functions of normalised time s = t / T and of T, and the candidate durations.
 #include <array>
+#include <cstdint>
 
 #include "canopy/core/polynomial.hpp"
 #include "canopy/core/state.hpp"
@@ -36,6 +37,11 @@ struct Problem {
   bool feasible(const Limits& lim, double T) const;
   /// Candidate interval ends in (0, Tmax], unordered, possibly with spurious ones.
   int candidates(const Limits& lim, double Tmax, double* out) const;
+  /// The same for one constraint |x_ax^(k)| <= L_k (at most 62 candidates; needs capacity >= 64).
+  int candidates(const Limits& lim, double Tmax, int ax, int k, double* out, int capacity) const;
+  /// Constraints (bits constraint_bit(ax, k)) among `mask` violated at T (all, or the first).
+  std::uint32_t violations(const Limits& lim, double T, std::uint32_t mask, bool first_only) const;
+  static constexpr std::uint32_t constraint_bit(int ax, int k) { return 1u << (4 * ax + k); }
   /// Stationary points of the cost in (0, Tmax].
   int stationary(double rho, double Tmax, double* out) const;
 };
