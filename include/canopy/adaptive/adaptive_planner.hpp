@@ -1,0 +1,85 @@
+#pragma once
+/// @file The adaptive-dispersion planner: one or more families of lattice graphs (loaded
+/// once, shared) behind the planner interface, each member searched by its own planner (a
+/// LatticePlanner with its reusable workspace). After every plan the AdaptiveController
+/// (policy.hpp) sees the outcome and may switch member or family; the next query then runs
+/// on the new graph from the request's start state, connected to that graph by online BVPs
+/// — no vertex index ever crosses from one graph to another.
+///
+/// Planning time seen by the policy: collision checks x ms_per_check when ms_per_check > 0
+/// (deterministic), else the measured wall time. The budget it is compared with is the
+/// request's: its collision-check budget x ms_per_check in that mode, else wall_ms.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "canopy/adaptive/policy.hpp"
+#include "canopy/lattice/graph.hpp"
+#include "canopy/lattice/lattice.hpp"
+#include "canopy/search/lattice_planner.hpp"
+#include "canopy/search/planner.hpp"
+
+namespace canopy {
+
+struct AdaptivePlannerOptions {
+  AdaptiveParams params;
+  LatticePlannerOptions lattice;  ///< options of every member's LatticePlanner
+  double ms_per_check = 0;        ///< > 0: work-derived planning time (see the file comment)
+  int start_level = -1;           ///< level in family 0 to start at (-1: the middle member)
+};
+
+class AdaptivePlanner final : public Planner {
+ public:
+  /// One member of a family: its planner and what the log shows of it.
+  struct Member {
+    std::unique_ptr<Planner> planner;
+    double dispersion = kInf;
+    std::size_t vertices = 0;
+  };
+  struct Family {
+    std::string name;
+    std::vector<Member> members;  ///< any order: sorted by dispersion, highest first
+  };
+
+  /// Families ordered by speed (vmax of their dynamics, fastest first after sorting); members
+  /// of one family must share d, q and limits. Throws InvalidArgument otherwise.
+  AdaptivePlanner(std::vector<Family> families, AdaptivePlannerOptions options = {});
+
+  /// Families of lattice graphs; each member gets a LatticePlanner with options.lattice.
+  static AdaptivePlanner from_graphs(const std::vector<std::pair<std::string, std::vector<LatticeGraphPtr>>>& families,
+                                     AdaptivePlannerOptions options = {});
+  /// The members listed in each lattice's `family` (or its default member when empty).
+  static AdaptivePlanner from_lattices(const std::vector<std::pair<std::string, const Lattice*>>& lattices,
+                                       AdaptivePlannerOptions options = {});
+
+  PlanResult plan(const PlanRequest& request) override;
+  std::string name() const override { return "adaptive"; }
+  const Dynamics& dynamics() const override { return current().planner->dynamics(); }
+  double rho() const override { return current().planner->rho(); }
+
+  int family() const { return controller_.family(); }
+  int level() const { return controller_.level(); }
+  const Family& family_at(int f) const { return families_.at(f); }
+  int num_families() const { return static_cast<int>(families_.size()); }
+  /// Dispersion and vertex count of the member the next query uses.
+  double dispersion() const { return current().dispersion; }
+  std::size_t vertices() const { return current().vertices; }
+  const std::string& family_name() const { return families_[controller_.family()].name; }
+  const AdaptiveController& controller() const { return controller_; }
+  /// The decision taken after the last plan (trigger none when nothing fired).
+  const AdaptiveDecision& last_decision() const { return last_; }
+  /// The outcome the policy saw for the last plan.
+  const PlanOutcome& last_outcome() const { return outcome_; }
+
+ private:
+  const Member& current() const { return families_[controller_.family()].members[controller_.level()]; }
+  static AdaptiveController make_controller(const std::vector<Family>& families, const AdaptivePlannerOptions& o);
+
+  std::vector<Family> families_;
+  AdaptivePlannerOptions opt_;
+  AdaptiveController controller_;
+  AdaptiveDecision last_;
+  PlanOutcome outcome_;
+};
+
+}  // namespace canopy

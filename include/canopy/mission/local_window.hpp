@@ -1,0 +1,33 @@
+#pragma once
+/// @file The local window of the mission loop: a robot-centred box of the known map, and the
+/// local goal on it.
+#include <vector>
+
+#include "canopy/map/occupancy_grid.hpp"
+#include "canopy/mission/global_planner.hpp"
+
+namespace canopy {
+
+/// The cells of `known` inside the box of `size` (one entry per axis) centred at `center`,
+/// aligned to known's cells (the box is rounded out to whole cells and clipped to the map; at
+/// least one cell per axis). Keeps known's policy; cells of the box outside the map do not
+/// exist in the result (they are outside it, blocked when outside_is_occupied).
+OccupancyGrid extract_window(const OccupancyGrid& known, const VecX& center, const VecX& size);
+
+struct LocalGoal {
+  bool found = false;
+  VecX position;
+  bool mission_goal = false;  ///< the mission goal itself lies inside the window
+  bool moved = false;         ///< the point was blocked and moved to the nearest free cell
+};
+
+/// The local goal: where the global path (waypoints from the robot to the mission goal)
+/// first leaves the window shrunk by `margin` on every side, or the mission goal when the
+/// whole path stays inside. When that point is blocked on `planning_map` (the window's
+/// planning map, under its own policy) it moves to the centre of the nearest free cell
+/// (breadth-first over face neighbours); not found when the window has no free cell.
+/// An empty path aims straight at the mission goal.
+LocalGoal local_goal(const std::vector<VecX>& global_path, const VecX& mission_goal,
+                     const OccupancyGrid& planning_map, double margin);
+
+}  // namespace canopy

@@ -1,0 +1,126 @@
+#pragma once
+/// @file The local-global replanning loop (docs/architecture.md, "Mission loop").
+///
+/// Timeline. Replan cycle k starts at time t_k with the robot on its committed trajectory,
+/// which is fixed up to t_c = t_k + period (the plan computed during this cycle can only
+/// start when the cycle ends: the planning latency is one period). The cycle plans from the
+/// committed state at t_c, towards the local goal, on the local window of the known map
+/// (unknown counted as free). If a plan is found in time, its first `period` seconds are
+/// committed — but only when that piece and the braking trajectory from its end stay in
+/// known-free space (unknown counted as occupied, grown by the robot radius); otherwise the
+/// robot keeps following the braking trajectory verified at the previous commit. Known-free
+/// space only grows (obstacles are static and the sensor truthful), so the robot never
+/// enters a cell that was not known free when it committed to it. The next cycle starts at
+/// t_c.
+///
+/// Speed switches: the period and the budget are scaled by budget_scale = vmax of the
+/// planner's first dynamics / vmax of its current dynamics (AdaptiveController's budget
+/// rule); a start state outside the current dynamics' limits (after a switch to a slower
+/// family) is braked (along the verified braking trajectory) until it is admitted.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "canopy/core/trajectory.hpp"
+#include "canopy/map/occupancy_grid.hpp"
+#include "canopy/mission/global_planner.hpp"
+#include "canopy/search/collision.hpp"
+#include "canopy/search/planner.hpp"
+
+namespace canopy {
+
+enum class TimingMode : std::uint8_t {
+  work,  ///< planning time = collision checks x ms_per_check (bit-reproducible runs; default)
+  wall,  ///< planning time = measured wall clock
+};
+const char* to_string(TimingMode m);
+/// "work" | "wall"; throws InvalidArgument otherwise.
+TimingMode parse_timing_mode(const std::string& s);
+
+struct MissionConfig {
+  double replan_period = 0.25;  ///< [s] at the fastest speed; also the planning latency
+  double budget_ms = 100;       ///< planning budget per replan at the fastest speed (<= period)
+  TimingMode timing = TimingMode::work;
+  double ms_per_check = 1e-4;   ///< work timing: stated cost of one collision point query [ms]
+  double robot_radius = 0.3;    ///< [m]
+  VecX window_size;             ///< local window per axis [m]; empty: 20 m on every axis
+  double local_goal_margin = 1.5;     ///< local goal at least this far inside the window [m]
+  double local_goal_tolerance = 1.0;  ///< goal ball radius of local plans [m]
+  double goal_tolerance = 1.0;        ///< mission success radius [m]
+  GlobalPlannerOptions global;
+  CollisionOptions collision;
+  /// Throws InvalidArgument naming the bad field.
+  void validate(int dim) const;
+};
+
+/// What happened in one replan cycle.
+struct ReplanRecord {
+  std::uint64_t index = 0;
+  double time = 0;         ///< t_k [s]
+  double plan_start = 0;   ///< t_c: when the plan starts [s]
+  State state;             ///< robot state at t_k
+  State start;             ///< planning start state (at t_c)
+  VecX local_goal;
+  bool local_goal_is_mission_goal = false;
+  PlanStatus status = PlanStatus::invalid_request;
+  bool planned = false;    ///< the planner was called (not braking to new limits)
+  bool committed = false;  ///< the new plan was committed (else: braking trajectory)
+  std::string event;       ///< "plan", "no plan: <status>", "unsafe commit", "late plan", "brake to limits"
+  double planning_ms = 0;  ///< planning time (wall or work-derived)
+  double wall_ms = 0;      ///< measured wall time of plan()
+  double budget_ms = 0;
+  std::uint64_t collision_checks = 0;  ///< by the planner
+  std::uint64_t expansions = 0;
+  double vmax = 0, amax = 0;  ///< limits of the planner's dynamics for this plan
+  double period = 0;          ///< committed duration [s]
+  bool global_replanned = false;
+  double global_length = kInf;
+};
+
+class ReplanLoop {
+ public:
+  /// `planner` must outlive the loop. The robot starts at rest at `start` (held for one
+  /// period while the first plan is computed). Throws InvalidArgument on a bad config or a
+  /// start/goal of the wrong dimension.
+  ReplanLoop(Planner& planner, MissionConfig config, const VecX& start, const VecX& goal);
+
+  /// One replan cycle on the current known map (raw cells; free / occupied / unknown).
+  ReplanRecord replan(const OccupancyGrid& known);
+
+  double now() const { return now_; }
+  /// The flown and committed trajectory from t = 0 (up to committed_until()).
+  const Trajectory& trajectory() const { return past_; }
+  double committed_until() const { return t_c_; }
+  /// Robot state at time t (clamped to the committed part).
+  State state_at(double t) const { return past_.state_at(t, order_); }
+  const VecX& goal() const { return goal_; }
+  const GlobalPath& global_path() const { return global_; }
+  const MissionConfig& config() const { return cfg_; }
+  /// Braking limits (the planner's limits at construction: the robot's fastest family).
+  const Limits& brake_limits() const { return brake_; }
+  /// The verified braking trajectory from committed_until() on.
+  const Trajectory& safe_tail() const { return tail_; }
+  /// Remainder of the last committed plan beyond committed_until() (not yet committed).
+  const Trajectory& intent() const { return intent_; }
+  /// Current scale of period and budget.
+  double budget_scale() const;
+
+ private:
+  void commit(const Trajectory& piece, const Trajectory& tail);
+  Trajectory pad(const Trajectory& t, double duration) const;
+
+  Planner& planner_;
+  MissionConfig cfg_;
+  int dim_, order_;
+  VecX goal_;
+  Limits brake_;
+  double vmax_ref_;
+  Trajectory past_, tail_, intent_;
+  double now_ = 0, t_c_ = 0;
+  GlobalPlanner global_planner_;
+  GlobalPath global_;
+  double last_global_ = -kInf;
+  std::uint64_t cycles_ = 0;
+};
+
+}  // namespace canopy

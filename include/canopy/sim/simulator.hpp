@@ -1,0 +1,84 @@
+#pragma once
+/// @file The closed-loop forest-flight simulator: a mission in a canopy world, flown by the
+/// replanning loop (mission.hpp) with a range sensor revealing the rasterised ground truth
+/// into an initially unknown map. The robot tracks the committed trajectory exactly; time
+/// advances one replan period per cycle. The flown trajectory is checked densely against
+/// the TRUE world (world_collides with the robot radius, exact geometry).
+///
+/// Outcomes: success (the robot came within goal_tolerance of the mission goal), collision
+/// (a defect: must never happen), stuck (the best distance to the goal did not improve by
+/// progress_distance for stuck_time) or timeout (mission time beyond max_time).
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "canopy/adaptive/policy.hpp"
+#include "canopy/map/world.hpp"
+#include "canopy/mission/mission.hpp"
+#include "canopy/search/planner.hpp"
+#include "canopy/sim/sensor.hpp"
+
+namespace canopy {
+
+enum class MissionOutcome : std::uint8_t { success, collision, stuck, timeout };
+const char* to_string(MissionOutcome o);
+
+struct SimConfig {
+  MissionConfig mission;
+  SensorOptions sensor;
+  double map_resolution = 0.1;     ///< ground-truth raster and known map [m]
+  double max_time = 120;           ///< [s]
+  double stuck_time = 20;          ///< [s]
+  double progress_distance = 0.5;  ///< [m]
+  double check_step = 0.02;        ///< spacing of the ground-truth check of the flown path [m]
+  double trajectory_dt = 0.05;     ///< sampling of the flown trajectory in the results [s]
+  void validate(int dim) const;
+};
+
+/// One line of log.csv: the replan record and what the planner was.
+struct SimLogRow {
+  ReplanRecord record;
+  double distance_to_goal = 0;  ///< from the robot at record.time [m]
+  double dispersion = std::numeric_limits<double>::quiet_NaN();    ///< of the graph used (NaN for non-lattice planners)
+  std::size_t vertices = 0;
+  int family = 0, level = 0;
+  std::string decision;         ///< the adaptive decision after this plan ("" when none)
+  std::uint64_t revealed = 0;   ///< cells revealed by the sensor this cycle
+};
+
+struct TrajectorySample {
+  double t = 0;
+  State state;
+};
+
+struct SimResult {
+  MissionOutcome outcome = MissionOutcome::timeout;
+  std::string message;
+  double mission_time = 0;  ///< until success / collision / stop [s]
+  double path_length = 0;   ///< [m]
+  double mean_speed = 0, max_speed = 0;
+  double min_clearance = kInf;  ///< smallest obstacle distance minus robot radius along the flown path [m]
+  std::uint64_t replans = 0, timeouts = 0, failures = 0, fallbacks = 0;
+  std::uint64_t dispersion_switches = 0, family_switches = 0;
+  std::uint64_t collision_checks = 0;
+  double planning_ms_total = 0;
+  std::vector<SimLogRow> log;
+  std::vector<TrajectorySample> trajectory;  ///< flown, every trajectory_dt
+  std::vector<AdaptiveDecision> decisions;   ///< adaptive switches, in order
+  VecX start, goal;
+  std::string planner;
+};
+
+/// Flies from `start` to `goal` (defaults: the world's own; throws InvalidArgument when
+/// neither is given) with `planner`.
+SimResult simulate(const World& world, Planner& planner, const SimConfig& config,
+                   const std::optional<VecX>& start = std::nullopt, const std::optional<VecX>& goal = std::nullopt);
+
+/// log.csv, trajectory.csv and summary.json (docs/formats.md, "Mission logs").
+void write_log_csv(const SimResult& r, const std::string& path);
+void write_trajectory_csv(const SimResult& r, const std::string& path);
+std::string summary_json(const SimResult& r, int indent = 2);
+
+}  // namespace canopy

@@ -1,0 +1,192 @@
+#include "canopy/mission/mission.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "canopy/core/error.hpp"
+#include "canopy/mission/braking.hpp"
+#include "canopy/mission/local_window.hpp"
+
+namespace canopy {
+
+const char* to_string(TimingMode m) { return m == TimingMode::work ? "work" : "wall"; }
+
+TimingMode parse_timing_mode(const std::string& s) {
+  if (s == "work") return TimingMode::work;
+  if (s == "wall") return TimingMode::wall;
+  throw InvalidArgument(fmt::format("timing '{}': expected work or wall", s));
+}
+
+void MissionConfig::validate(int dim) const {
+  auto positive = [](double v, const char* name) {
+    if (!(v > 0) || !std::isfinite(v)) throw InvalidArgument(fmt::format("mission: {} must be positive", name));
+  };
+  positive(replan_period, "replan_period");
+  positive(budget_ms, "budget_ms");
+  positive(ms_per_check, "ms_per_check");
+  positive(local_goal_tolerance, "local_goal_tolerance");
+  positive(goal_tolerance, "goal_tolerance");
+  if (!(robot_radius >= 0) || !std::isfinite(robot_radius)) throw InvalidArgument("mission: robot_radius must be >= 0");
+  if (!(local_goal_margin >= 0)) throw InvalidArgument("mission: local_goal_margin must be >= 0");
+  if (budget_ms > replan_period * 1000 + 1e-9)
+    throw InvalidArgument("mission: budget_ms must not exceed the replan period (the planning latency)");
+  if (window_size.size() != 0) {
+    if (window_size.size() != dim) throw InvalidArgument("mission: window_size needs one entry per axis");
+    for (int a = 0; a < dim; ++a) positive(window_size[a], "window_size");
+  }
+  global.validate();
+  collision.validate();
+}
+
+ReplanLoop::ReplanLoop(Planner& planner, MissionConfig config, const VecX& start, const VecX& goal)
+    : planner_(planner), cfg_(std::move(config)), global_planner_(cfg_.global) {
+  const Dynamics& dyn = planner_.dynamics();
+  dim_ = dyn.dim;
+  order_ = dyn.order;
+  cfg_.validate(dim_);
+  if (start.size() != dim_ || goal.size() != dim_) throw InvalidArgument("mission: start/goal of the wrong dimension");
+  if (cfg_.window_size.size() == 0) cfg_.window_size = VecX::Constant(dim_, 20.0);
+  goal_ = goal;
+  brake_ = dyn.limits;
+  vmax_ref_ = dyn.limits.vmax;
+  past_.append(hold_segment(start, cfg_.replan_period, 4));
+  t_c_ = cfg_.replan_period;
+  now_ = 0;
+}
+
+double ReplanLoop::budget_scale() const {
+  const double v = planner_.dynamics().limits.vmax;
+  if (!std::isfinite(vmax_ref_) || !std::isfinite(v) || !(v > 0)) return 1.0;
+  return std::max(1.0, vmax_ref_ / v);
+}
+
+Trajectory ReplanLoop::pad(const Trajectory& t, double duration) const {
+  // t sliced to `duration`, held at its end (or at the committed end) when shorter.
+  Trajectory out = t.slice(0, duration);
+  const double have = out.duration();
+  if (have < duration - 1e-12) {
+    const VecX end = out.empty() ? VecX(past_.eval(0, past_.duration())) : VecX(out.eval(0, have));
+    out.append(hold_segment(end, duration - have, 4));
+  }
+  return out;
+}
+
+void ReplanLoop::commit(const Trajectory& piece, const Trajectory& tail) {
+  for (const auto& s : piece.segments())
+    if (s.duration() > 0) past_.append(s);
+  tail_ = tail;
+}
+
+ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
+  if (known.dim() != dim_) throw InvalidArgument("mission: known map of the wrong dimension");
+  ReplanRecord rec;
+  rec.index = cycles_++;
+  rec.time = now_;
+  rec.plan_start = t_c_;
+  rec.state = state_at(now_);
+  const State start = state_at(t_c_);
+  rec.start = start;
+  const double scale = budget_scale();
+  rec.budget_ms = cfg_.budget_ms * scale;
+  const VecX start_pos = start.pos();
+
+  // Global path: at its own rate, or when the known map blocks it.
+  if (!global_.found || now_ - last_global_ >= cfg_.global.replan_period - 1e-9 ||
+      global_planner_.blocked(known, global_)) {
+    global_ = global_planner_.plan(known, start_pos, goal_);
+    last_global_ = now_;
+    rec.global_replanned = true;
+  }
+  rec.global_length = global_.length;
+
+  // Local window: planning map (unknown free) and safety map (unknown occupied).
+  OccupancyGrid window = extract_window(known, start_pos, cfg_.window_size);
+  window.policy().unknown_is_occupied = false;
+  window.policy().outside_is_occupied = true;
+  const OccupancyGrid planning = planning_map(window, cfg_.robot_radius, cfg_.collision);
+  window.policy().unknown_is_occupied = true;
+  OccupancyGrid safe = planning_map(window, cfg_.robot_radius, cfg_.collision);
+  const double step = collision_step(known.resolution(), cfg_.collision);
+
+  std::vector<VecX> path = global_.found ? global_.waypoints : std::vector<VecX>{};
+  if (!path.empty()) path.front() = start_pos;
+  const LocalGoal lg = local_goal(path, goal_, planning, cfg_.local_goal_margin);
+  rec.local_goal = lg.found ? lg.position : goal_;
+  rec.local_goal_is_mission_goal = lg.mission_goal && !lg.moved;
+
+  const Dynamics& dyn = planner_.dynamics();
+  rec.vmax = dyn.limits.vmax;
+  rec.amax = dyn.limits.amax;
+  Trajectory plan;
+  bool accepted = false;
+  if (!dyn.admits(start, 1e-6)) {
+    rec.event = "brake to limits";
+    rec.status = PlanStatus::invalid_start;
+  } else {
+    PlanRequest req;
+    req.map = &planning;
+    req.start = start;
+    req.goal.position = rec.local_goal;
+    req.goal.tolerance = cfg_.local_goal_tolerance;
+    if (rec.local_goal_is_mission_goal) req.goal.exact_final = State::at_rest(goal_, order_);
+    if (cfg_.timing == TimingMode::work) {
+      req.budget.collision_checks = static_cast<std::uint64_t>(std::floor(rec.budget_ms / cfg_.ms_per_check));
+    } else {
+      req.budget.wall_ms = rec.budget_ms;
+    }
+    PlanResult res = planner_.plan(req);
+    rec.planned = true;
+    rec.status = res.status;
+    rec.collision_checks = res.stats.collision_checks;
+    rec.expansions = res.stats.expansions;
+    rec.wall_ms = res.stats.time_ms;
+    rec.planning_ms = cfg_.timing == TimingMode::work ? static_cast<double>(res.stats.collision_checks) * cfg_.ms_per_check
+                                                      : res.stats.time_ms;
+    if (!res.solved()) {
+      rec.event = fmt::format("no plan: {}", res.message.empty() ? "not solved" : res.message);
+    } else if (rec.planning_ms > cfg_.replan_period * scale * 1000) {
+      rec.event = "late plan";  // found after the plan should have started
+    } else if (res.trajectory.empty() || res.trajectory.state_at(0, order_).max_abs_diff(start) > 1e-6) {
+      rec.event = "plan does not start at the start state";
+    } else {
+      plan = std::move(res.trajectory);
+      accepted = true;
+    }
+  }
+
+  // The next commit covers one (scaled) period; after a speed switch the scale is the new one.
+  const double period = cfg_.replan_period * budget_scale();
+  rec.period = period;
+  if (accepted) {
+    Trajectory extended = plan;
+    if (extended.duration() < period) {
+      const State end = extended.state_at(extended.duration(), order_);
+      const Trajectory stop = braking_trajectory(end, brake_);
+      for (const auto& s : stop.segments()) extended.append(s);
+    }
+    const Trajectory piece = pad(extended, period);
+    const State piece_end = piece.state_at(piece.duration(), order_);
+    const Trajectory tail = braking_trajectory(piece_end, brake_);
+    if (trajectory_free(safe, piece, step) && trajectory_free(safe, tail, step)) {
+      commit(piece, tail);
+      intent_ = plan.slice(period, plan.duration());
+      rec.committed = true;
+      rec.event = "plan";
+    } else {
+      rec.event = "unsafe commit";
+    }
+  }
+  if (!rec.committed) {
+    // Follow the braking trajectory verified at the previous commit.
+    const Trajectory piece = pad(tail_, period);
+    const Trajectory rest = tail_.slice(period, tail_.duration());
+    commit(piece, rest);
+    intent_.clear();
+  }
+  now_ = t_c_;
+  t_c_ = past_.duration();
+  return rec;
+}
+
+}  // namespace canopy

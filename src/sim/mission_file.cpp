@@ -1,0 +1,171 @@
+#include "canopy/sim/mission_file.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <yaml-cpp/yaml.h>
+
+#include "canopy/core/error.hpp"
+
+namespace canopy {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Reader {
+  const std::string& file;
+
+  void check_keys(const YAML::Node& n, const std::string& where, const std::set<std::string>& allowed) const {
+    if (!n.IsMap()) throw FormatError(file, where.empty() ? "<root>" : where, "expected a mapping");
+    for (const auto& kv : n) {
+      const auto key = kv.first.as<std::string>();
+      if (!allowed.count(key)) throw FormatError(file, where.empty() ? key : where + "." + key, "unknown key");
+    }
+  }
+  double number(const YAML::Node& n, const std::string& field, double lo, bool lo_open = true) const {
+    double v;
+    try {
+      v = n.as<double>();
+    } catch (const YAML::Exception&) {
+      throw FormatError(file, field, "expected a number");
+    }
+    if (!std::isfinite(v) || (lo_open ? !(v > lo) : !(v >= lo)))
+      throw FormatError(file, field, fmt::format("must be {} {}", lo_open ? ">" : ">=", lo));
+    return v;
+  }
+  int integer(const YAML::Node& n, const std::string& field, int lo) const {
+    int v;
+    try {
+      v = n.as<int>();
+    } catch (const YAML::Exception&) {
+      throw FormatError(file, field, "expected an integer");
+    }
+    if (v < lo) throw FormatError(file, field, fmt::format("must be >= {}", lo));
+    return v;
+  }
+  std::string text(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) throw FormatError(file, field, "expected a string");
+    return n.as<std::string>();
+  }
+};
+
+}  // namespace
+
+MissionFile parse_mission_file(const std::string& yaml, const std::string& source, const std::string& base_dir) {
+  MissionFile m;
+  m.source = source;
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    throw FormatError(source, "", fmt::format("not valid YAML: {}", e.msg));
+  }
+  if (root.IsNull()) return m;
+  const Reader r{source};
+  r.check_keys(root, "",
+               {"planner", "lattices", "vertices", "replan_period", "budget_ms", "timing", "ms_per_check",
+                "robot_radius", "window_size", "local_goal_margin", "local_goal_tolerance", "goal_tolerance", "global",
+                "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
+                "input_sampling", "lazy", "description"});
+  MissionConfig& mc = m.sim.mission;
+  if (auto n = root["planner"]) {
+    m.planner = r.text(n, "planner");
+    if (m.planner != "adaptive" && m.planner != "lattice" && m.planner != "input-sampling")
+      throw FormatError(source, "planner", "expected adaptive, lattice or input-sampling");
+  }
+  if (auto n = root["lattices"]) {
+    if (!n.IsSequence() || n.size() == 0) throw FormatError(source, "lattices", "expected a non-empty list of paths");
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const fs::path p = r.text(n[i], fmt::format("lattices[{}]", i));
+      m.lattices.push_back((p.is_absolute() ? p : fs::path(base_dir) / p).lexically_normal().string());
+    }
+  }
+  if (auto n = root["vertices"]) m.vertices = static_cast<std::size_t>(r.integer(n, "vertices", 0));
+  if (auto n = root["replan_period"]) mc.replan_period = r.number(n, "replan_period", 0);
+  if (auto n = root["budget_ms"]) mc.budget_ms = r.number(n, "budget_ms", 0);
+  if (auto n = root["timing"]) {
+    const std::string t = r.text(n, "timing");
+    if (t != "work" && t != "wall") throw FormatError(source, "timing", "expected work or wall");
+    mc.timing = parse_timing_mode(t);
+  }
+  if (auto n = root["ms_per_check"]) mc.ms_per_check = r.number(n, "ms_per_check", 0);
+  if (auto n = root["robot_radius"]) mc.robot_radius = r.number(n, "robot_radius", 0, false);
+  if (auto n = root["window_size"]) {
+    if (!n.IsSequence() || n.size() < 2 || n.size() > 3)
+      throw FormatError(source, "window_size", "expected a list of 2 or 3 numbers");
+    mc.window_size.resize(static_cast<int>(n.size()));
+    for (std::size_t i = 0; i < n.size(); ++i)
+      mc.window_size[static_cast<int>(i)] = r.number(n[i], fmt::format("window_size[{}]", i), 0);
+  }
+  if (auto n = root["local_goal_margin"]) mc.local_goal_margin = r.number(n, "local_goal_margin", 0, false);
+  if (auto n = root["local_goal_tolerance"]) mc.local_goal_tolerance = r.number(n, "local_goal_tolerance", 0);
+  if (auto n = root["goal_tolerance"]) mc.goal_tolerance = r.number(n, "goal_tolerance", 0);
+  if (auto g = root["global"]) {
+    r.check_keys(g, "global", {"resolution", "algorithm", "replan_period"});
+    if (auto n = g["resolution"]) mc.global.resolution = r.number(n, "global.resolution", 0);
+    if (auto n = g["replan_period"]) mc.global.replan_period = r.number(n, "global.replan_period", 0);
+    if (auto n = g["algorithm"]) {
+      try {
+        mc.global.algorithm = parse_grid_search(r.text(n, "global.algorithm"));
+      } catch (const InvalidArgument& e) {
+        throw FormatError(source, "global.algorithm", e.what());
+      }
+    }
+  }
+  if (auto s = root["sensor"]) {
+    r.check_keys(s, "sensor", {"range", "rays_3d"});
+    if (auto n = s["range"]) m.sim.sensor.range = r.number(n, "sensor.range", 0);
+    if (auto n = s["rays_3d"]) m.sim.sensor.rays_3d = r.integer(n, "sensor.rays_3d", 1);
+  }
+  if (auto n = root["map_resolution"]) m.sim.map_resolution = r.number(n, "map_resolution", 0);
+  if (auto n = root["max_time"]) m.sim.max_time = r.number(n, "max_time", 0);
+  if (auto n = root["stuck_time"]) m.sim.stuck_time = r.number(n, "stuck_time", 0);
+  if (auto n = root["progress_distance"]) m.sim.progress_distance = r.number(n, "progress_distance", 0);
+  if (auto a = root["adaptive"]) {
+    r.check_keys(a, "adaptive",
+                 {"window", "overrun_count", "failure_count", "easy_margin", "easy_block", "memory", "speedup_streak"});
+    AdaptiveParams& p = m.adaptive;
+    if (auto n = a["window"]) p.window = r.integer(n, "adaptive.window", 1);
+    if (auto n = a["overrun_count"]) p.overrun_count = r.integer(n, "adaptive.overrun_count", 1);
+    if (auto n = a["failure_count"]) p.failure_count = r.integer(n, "adaptive.failure_count", 1);
+    if (auto n = a["easy_margin"]) p.easy_margin = r.number(n, "adaptive.easy_margin", 0);
+    if (auto n = a["easy_block"]) p.easy_block = r.integer(n, "adaptive.easy_block", 0);
+    if (auto n = a["memory"]) p.memory = r.integer(n, "adaptive.memory", 1);
+    if (auto n = a["speedup_streak"]) p.speedup_streak = r.integer(n, "adaptive.speedup_streak", 1);
+    try {
+      p.validate();
+    } catch (const InvalidArgument& e) {
+      throw FormatError(source, "adaptive", e.what());
+    }
+  }
+  if (auto a = root["input_sampling"]) {
+    r.check_keys(a, "input_sampling", {"u_max", "levels", "dt"});
+    if (auto n = a["u_max"]) m.is_u_max = r.number(n, "input_sampling.u_max", 0);
+    if (auto n = a["levels"]) m.is_levels = r.integer(n, "input_sampling.levels", 1);
+    if (auto n = a["dt"]) m.is_dt = r.number(n, "input_sampling.dt", 0);
+  }
+  if (auto n = root["lazy"]) {
+    try {
+      m.lazy = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw FormatError(source, "lazy", "expected true or false");
+    }
+  }
+  if (mc.budget_ms > mc.replan_period * 1000)
+    throw FormatError(source, "budget_ms", "must not exceed the replan period (the planning latency)");
+  return m;
+}
+
+MissionFile read_mission_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw FormatError(path, "", "cannot open the mission file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return parse_mission_file(ss.str(), path, fs::path(path).parent_path().string());
+}
+
+}  // namespace canopy

@@ -1,0 +1,267 @@
+#include "canopy/sim/simulator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "canopy/adaptive/adaptive_planner.hpp"
+#include "canopy/core/error.hpp"
+#include "canopy/search/lattice_planner.hpp"
+
+namespace canopy {
+
+const char* to_string(MissionOutcome o) {
+  switch (o) {
+    case MissionOutcome::success: return "success";
+    case MissionOutcome::collision: return "collision";
+    case MissionOutcome::stuck: return "stuck";
+    case MissionOutcome::timeout: return "timeout";
+  }
+  return "?";
+}
+
+void SimConfig::validate(int dim) const {
+  mission.validate(dim);
+  sensor.validate();
+  auto positive = [](double v, const char* n) {
+    if (!(v > 0) || !std::isfinite(v)) throw InvalidArgument(fmt::format("simulation: {} must be positive", n));
+  };
+  positive(map_resolution, "map_resolution");
+  positive(max_time, "max_time");
+  positive(stuck_time, "stuck_time");
+  positive(progress_distance, "progress_distance");
+  positive(check_step, "check_step");
+  positive(trajectory_dt, "trajectory_dt");
+}
+
+SimResult simulate(const World& world, Planner& planner, const SimConfig& cfg, const std::optional<VecX>& start_opt,
+                   const std::optional<VecX>& goal_opt) {
+  world.validate();
+  const int dim = world.dim;
+  if (planner.dynamics().dim != dim)
+    throw InvalidArgument(fmt::format("simulation: planner is {}D but the world is {}D", planner.dynamics().dim, dim));
+  cfg.validate(dim);
+  const std::optional<VecX> s0 = start_opt ? start_opt : world.start;
+  const std::optional<VecX> g0 = goal_opt ? goal_opt : world.goal;
+  if (!s0 || !g0) throw InvalidArgument("simulation: the world names no start/goal and none was given");
+  if (s0->size() != dim || g0->size() != dim) throw InvalidArgument("simulation: start/goal of the wrong dimension");
+  const double radius = cfg.mission.robot_radius;
+  if (world_collides(world, *s0, radius)) throw InvalidArgument("simulation: the start collides with the world");
+
+  SimResult r;
+  r.start = *s0;
+  r.goal = *g0;
+  r.planner = planner.name();
+  const OccupancyGrid truth = rasterize(world, cfg.map_resolution);
+  OccupancyGrid known(dim, truth.origin(), truth.resolution(), truth.size(), Cell::unknown);
+  const RangeSensor sensor(cfg.sensor);
+  ReplanLoop loop(planner, cfg.mission, *s0, *g0);
+  auto* adaptive = dynamic_cast<AdaptivePlanner*>(&planner);
+  auto* lattice = dynamic_cast<LatticePlanner*>(&planner);
+  const int order = planner.dynamics().order;
+  const double vref = std::isfinite(loop.brake_limits().vmax) ? loop.brake_limits().vmax : 10.0;
+  const double dt_check = cfg.check_step / std::max(vref, 0.1);
+
+  double best = (*s0 - *g0).norm(), last_progress = 0;
+  double checked_until = 0;  // flown trajectory checked up to here
+  double next_sample = 0;
+  VecX prev_pos = *s0;
+  bool done = false;
+  auto sample_flown = [&](double t0, double t1) {
+    // Dense ground-truth check and outcome detection on [t0, t1]; returns true when finished.
+    const auto n = static_cast<std::uint64_t>(std::ceil((t1 - t0) / dt_check));
+    for (std::uint64_t k = 1; k <= n; ++k) {
+      const double t = std::min(t1, t0 + (t1 - t0) * static_cast<double>(k) / static_cast<double>(n));
+      const State s = loop.state_at(t);
+      const VecX p = s.pos();
+      r.path_length += (p - prev_pos).norm();
+      prev_pos = p;
+      const double speed = VecX(s.vel()).norm();
+      r.max_speed = std::max(r.max_speed, speed);
+      r.min_clearance = std::min(r.min_clearance, obstacle_distance(world, p) - radius);
+      while (next_sample <= t + 1e-12) {
+        r.trajectory.push_back({next_sample, loop.state_at(next_sample)});
+        next_sample += cfg.trajectory_dt;
+      }
+      if (world_collides(world, p, radius)) {
+        r.outcome = MissionOutcome::collision;
+        r.mission_time = t;
+        r.message = fmt::format("collision at t = {:.3f} s at {}", t, s.to_string());
+        return true;
+      }
+      const double dist = (p - *g0).norm();
+      if (dist <= cfg.mission.goal_tolerance) {
+        r.outcome = MissionOutcome::success;
+        r.mission_time = t;
+        r.message = fmt::format("reached the goal at t = {:.3f} s", t);
+        return true;
+      }
+      if (dist < best - cfg.progress_distance) {
+        best = dist;
+        last_progress = t;
+      }
+    }
+    return false;
+  };
+
+  r.trajectory.push_back({0.0, loop.state_at(0)});
+  next_sample = cfg.trajectory_dt;
+  while (!done) {
+    const double t = loop.now();
+    const VecX pos = loop.state_at(t).pos();
+    SimLogRow row;
+    row.revealed = sensor.update(truth, known, pos);
+    if (adaptive) {
+      row.dispersion = adaptive->dispersion();
+      row.vertices = adaptive->vertices();
+      row.family = adaptive->family();
+      row.level = adaptive->level();
+    } else if (lattice) {
+      row.dispersion = lattice->graph().dispersion();
+      row.vertices = lattice->graph().num_vertices();
+    }
+    row.record = loop.replan(known);
+    row.distance_to_goal = (pos - *g0).norm();
+    if (adaptive && adaptive->last_decision().trigger != AdaptiveTrigger::none && row.record.planned)
+      row.decision = fmt::format("{}: {}", to_string(adaptive->last_decision().trigger), adaptive->last_decision().reason);
+    const ReplanRecord& rec = row.record;
+    ++r.replans;
+    if (rec.status == PlanStatus::budget_exhausted || rec.event == "late plan") ++r.timeouts;
+    if (rec.planned && rec.status != PlanStatus::solved) ++r.failures;
+    if (!rec.committed) ++r.fallbacks;
+    r.collision_checks += rec.collision_checks;
+    r.planning_ms_total += rec.planning_ms;
+    r.log.push_back(std::move(row));
+    // The robot flies [t, now] (committed at earlier cycles).
+    if (sample_flown(checked_until, loop.now())) break;
+    checked_until = loop.now();
+    if (loop.now() - last_progress > cfg.stuck_time) {
+      r.outcome = MissionOutcome::stuck;
+      r.mission_time = loop.now();
+      r.message = fmt::format("no progress of {} m for {} s", cfg.progress_distance, cfg.stuck_time);
+      break;
+    }
+    if (loop.now() > cfg.max_time) {
+      r.outcome = MissionOutcome::timeout;
+      r.mission_time = loop.now();
+      r.message = fmt::format("mission time above {} s", cfg.max_time);
+      break;
+    }
+  }
+  (void)order;
+  r.mean_speed = r.mission_time > 0 ? r.path_length / r.mission_time : 0;
+  if (adaptive) {
+    r.decisions = adaptive->controller().switches();
+    for (const auto& d : r.decisions) {
+      if (d.from_family != d.to_family) ++r.family_switches;
+      else ++r.dispersion_switches;
+    }
+  }
+  return r;
+}
+
+namespace {
+
+std::ofstream open_out(const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw Error(fmt::format("{}: cannot open for writing", path));
+  return out;
+}
+
+std::string csv_quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += "\"\"";
+    else out += c;
+  }
+  return out + "\"";
+}
+
+std::string num(double v) {
+  if (std::isnan(v)) return "nan";
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  return fmt::format("{:.6g}", v);
+}
+
+const char* axis_name(int a) { return a == 0 ? "x" : a == 1 ? "y" : "z"; }
+
+}  // namespace
+
+void write_log_csv(const SimResult& r, const std::string& path) {
+  auto out = open_out(path);
+  const int d = static_cast<int>(r.goal.size());
+  out << "index,time,plan_start";
+  for (const char* q : {"p", "v", "a"})
+    for (int a = 0; a < d; ++a) out << ',' << q << axis_name(a);
+  out << ",speed,distance_to_goal,local_goal_x,local_goal_y";
+  if (d == 3) out << ",local_goal_z";
+  out << ",dispersion,vertices,family,level,status,committed,event,planning_ms,wall_ms,budget_ms,collision_checks,"
+         "expansions,vmax,amax,period,revealed,decision\n";
+  for (const auto& row : r.log) {
+    const auto& rec = row.record;
+    out << rec.index << ',' << num(rec.time) << ',' << num(rec.plan_start);
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < d; ++a) out << ',' << num(k < rec.state.order() ? rec.state(k, a) : 0.0);
+    double speed = 0;
+    for (int a = 0; a < d; ++a) speed += rec.state(1, a) * rec.state(1, a);
+    out << ',' << num(std::sqrt(speed)) << ',' << num(row.distance_to_goal);
+    for (int a = 0; a < d; ++a) out << ',' << num(rec.local_goal.size() == d ? rec.local_goal[a] : 0.0);
+    out << ',' << num(row.dispersion) << ',' << row.vertices << ',' << row.family << ',' << row.level << ','
+        << (rec.planned ? to_string(rec.status) : "not_planned") << ',' << (rec.committed ? 1 : 0) << ','
+        << csv_quote(rec.event) << ',' << num(rec.planning_ms) << ',' << num(rec.wall_ms) << ',' << num(rec.budget_ms)
+        << ',' << rec.collision_checks << ',' << rec.expansions << ',' << num(rec.vmax) << ',' << num(rec.amax) << ','
+        << num(rec.period) << ',' << row.revealed << ',' << csv_quote(row.decision) << '\n';
+  }
+}
+
+void write_trajectory_csv(const SimResult& r, const std::string& path) {
+  auto out = open_out(path);
+  const int d = static_cast<int>(r.goal.size());
+  out << "t";
+  for (const char* q : {"p", "v", "a"})
+    for (int a = 0; a < d; ++a) out << ',' << q << axis_name(a);
+  out << ",speed\n";
+  for (const auto& s : r.trajectory) {
+    if (s.t > r.mission_time + 1e-9) break;
+    out << num(s.t);
+    for (int k = 0; k < 3; ++k)
+      for (int a = 0; a < d; ++a) out << ',' << num(k < s.state.order() ? s.state(k, a) : 0.0);
+    out << ',' << num(VecX(s.state.vel()).norm()) << '\n';
+  }
+}
+
+std::string summary_json(const SimResult& r, int indent) {
+  nlohmann::json j;
+  j["outcome"] = to_string(r.outcome);
+  j["message"] = r.message;
+  j["planner"] = r.planner;
+  j["mission_time_s"] = r.mission_time;
+  j["path_length_m"] = r.path_length;
+  j["mean_speed_mps"] = r.mean_speed;
+  j["max_speed_mps"] = r.max_speed;
+  j["min_clearance_m"] = std::isfinite(r.min_clearance) ? nlohmann::json(r.min_clearance) : nlohmann::json(nullptr);
+  j["replans"] = r.replans;
+  j["timeouts"] = r.timeouts;
+  j["failures"] = r.failures;
+  j["fallbacks"] = r.fallbacks;
+  j["dispersion_switches"] = r.dispersion_switches;
+  j["family_switches"] = r.family_switches;
+  j["collision_checks"] = r.collision_checks;
+  j["planning_ms_total"] = r.planning_ms_total;
+  j["start"] = std::vector<double>(r.start.data(), r.start.data() + r.start.size());
+  j["goal"] = std::vector<double>(r.goal.data(), r.goal.data() + r.goal.size());
+  nlohmann::json dec = nlohmann::json::array();
+  for (const auto& d : r.decisions) {
+    dec.push_back({{"plan", d.plan_index},
+                   {"trigger", to_string(d.trigger)},
+                   {"from", {d.from_family, d.from_level}},
+                   {"to", {d.to_family, d.to_level}},
+                   {"reason", d.reason}});
+  }
+  j["decisions"] = dec;
+  return j.dump(indent);
+}
+
+}  // namespace canopy

@@ -1,0 +1,103 @@
+// Sensor and closed-loop simulation with the small test lattice.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "canopy/adaptive/adaptive_planner.hpp"
+#include "canopy/lattice/builder.hpp"
+#include "canopy/lattice/config.hpp"
+#include "canopy/map/generators.hpp"
+#include "canopy/search/lattice_planner.hpp"
+#include "canopy/sim/lattice_cache.hpp"
+#include "canopy/sim/simulator.hpp"
+
+namespace canopy {
+namespace {
+
+const Lattice& test_lattice() {
+  static const Lattice lat =
+      load_or_build_lattice(CANOPY_SOURCE_DIR "/data/lattices/test2d.yaml", CANOPY_BINARY_DIR "/lattice-cache");
+  return lat;
+}
+
+VecX v2(double x, double y) {
+  VecX v(2);
+  v << x, y;
+  return v;
+}
+
+TEST(RangeSensor, RevealsOnlyWhatIsInLineOfSight) {
+  OccupancyGrid truth(2, v2(0, 0), 0.1, {200, 200, 1}, Cell::free);
+  for (int j = 50; j < 150; ++j) truth.set({120, j, 0}, Cell::occupied);  // wall at x = 12
+  OccupancyGrid known(2, v2(0, 0), 0.1, {200, 200, 1}, Cell::unknown);
+  const RangeSensor sensor;  // 10 m
+  const VecX p = v2(10, 10);
+  const auto changed = sensor.update(truth, known, p);
+  EXPECT_GT(changed, 20000u);
+  std::size_t occupied = 0;
+  for (std::size_t i = 0; i < known.num_cells(); ++i) {
+    const CellIndex c = known.unlinear(i);
+    const Cell k = known.at(c);
+    if (k == Cell::unknown) continue;
+    EXPECT_EQ(k, truth.at(c));  // revealed cells are the truth
+    EXPECT_LE((known.cell_center(c) - p).norm(), 10.0 + 0.15);
+    occupied += k == Cell::occupied;
+  }
+  EXPECT_GT(occupied, 50u);
+  // Behind the wall (shadow) stays unknown; in front it is known free.
+  EXPECT_EQ(known.at(known.cell_of(v2(14, 10))), Cell::unknown);
+  EXPECT_EQ(known.at(known.cell_of(v2(11.5, 10))), Cell::free);
+  EXPECT_EQ(known.at(known.cell_of(v2(10, 18))), Cell::free);
+  EXPECT_EQ(known.at(known.cell_of(v2(10, 0.5))), Cell::free);  // 9.5 m: within range
+  EXPECT_EQ(known.at(known.cell_of(v2(10, 19.5))), Cell::unknown);  // beyond range
+  // A second update from the same place changes nothing.
+  EXPECT_EQ(sensor.update(truth, known, p), 0u);
+}
+
+SimConfig fast_config() {
+  SimConfig cfg;
+  cfg.max_time = 60;
+  return cfg;
+}
+
+TEST(Simulator, EmptyWorldReachesTheGoal) {
+  World w;
+  w.lower = v2(0, 0);
+  w.upper = v2(40, 16);
+  w.start = v2(2, 8);
+  w.goal = v2(37, 8);
+  LatticePlanner planner(test_lattice().graph(32));
+  const SimResult r = simulate(w, planner, fast_config());
+  EXPECT_EQ(r.outcome, MissionOutcome::success) << r.message;
+  EXPECT_GT(r.path_length, 33.0);
+  EXPECT_LE(r.max_speed, std::sqrt(2.0) * 3.0 + 1e-6);
+  EXPECT_GT(r.mean_speed, 0.5);
+  EXPECT_FALSE(r.log.empty());
+  EXPECT_GE(r.min_clearance, 0.0);
+}
+
+TEST(Simulator, AdaptivePlannerFliesAForestDeterministically) {
+  ForestConfig fc;
+  fc.lower = v2(0, 0);
+  fc.upper = v2(50, 20);
+  fc.seed = 3;
+  fc.start = v2(2, 10);
+  fc.goal = v2(47, 10);
+  fc.regions = {{0, 25, {DensitySpec::Kind::corridor_width, 6.0}}, {25, 50, {DensitySpec::Kind::corridor_width, 3.0}}};
+  const World w = generate_forest(fc);
+  SimConfig cfg = fast_config();
+  AdaptivePlannerOptions ao;
+  ao.ms_per_check = cfg.mission.ms_per_check;
+  auto run = [&] {
+    AdaptivePlanner planner = AdaptivePlanner::from_lattices({{"test2d", &test_lattice()}}, ao);
+    return simulate(w, planner, cfg);
+  };
+  const SimResult a = run();
+  EXPECT_EQ(a.outcome, MissionOutcome::success) << a.message;
+  EXPECT_GE(a.min_clearance, 0.0);
+  const SimResult b = run();
+  EXPECT_EQ(summary_json(a), summary_json(b));  // work timing: bit-reproducible
+}
+
+}  // namespace
+}  // namespace canopy
