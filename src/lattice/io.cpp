@@ -353,6 +353,8 @@ Lattice parse_lattice(const std::string& data, const std::string& name) {
     throw FormatError(name, "checksum", "checksum mismatch: the file is corrupt (FNV-1a 64 over the payload)");
   }
   if (!header_ok || !h.is_object()) throw FormatError(name, "header", "not a JSON object");
+  if (counts_ok && expected + kChecksumSize > size)  // a consistent checksum over inconsistent counts
+    throw FormatError(name, "header", fmt::format("truncated: {} bytes, the header's counts need {}", size, expected + kChecksumSize));
 
   Lattice L;
   auto& p = L.params;

@@ -310,8 +310,13 @@ TEST(LatticeFile, InconsistentHeadersAreRejected) {
     return parse_error(join(p));
   };
   // With polynomials the wrong counts make the reader meet garbage where a segment record should be.
-  EXPECT_THAT(forged([](Pieces& p) { p.header["vertices"] = 13; }), HasSubstr("counts that disagree"));
+  EXPECT_THAT(forged([](Pieces& p) { p.header["vertices"] = 13; }),
+              ::testing::AnyOf(HasSubstr("counts that disagree"), HasSubstr("truncated")));
   EXPECT_THAT(forged([](Pieces& p) { p.header["edges"] = 1000; }), HasSubstr("truncated"));
+  // Absurd counts are caught before anything is allocated for them.
+  EXPECT_THAT(forged([](Pieces& p) { p.header["vertices"] = 4000000000ull; }), HasSubstr("truncated"));
+  EXPECT_THAT(forged([](Pieces& p) { p.header["edges"] = 1ull << 39; }), HasSubstr("truncated"));
+  EXPECT_THAT(forged([](Pieces& p) { p.header["edges"] = 1ull << 50; }), HasSubstr("out of range"));
   // Without, the sizes are exact.
   const std::string plain = serialize_lattice(make_lattice(2, 3, false, false, 1));
   auto forged_plain = [&](auto&& edit) {
