@@ -369,7 +369,7 @@ BuildResult build_lattice_with_report(const BuildConfig& cfg, const BuildProgres
 
   // 4. Feasibility of vertex pairs (diagnostic).
   {
-    const std::size_t stride = std::max<std::size_t>(1, (mv + 999) / 1000);
+    const std::size_t stride = std::max<std::size_t>(1, (mv + 199) / 200);
     std::vector<std::size_t> from_ids;
     for (std::size_t i = 0; i < mv; i += stride) from_ids.push_back(i);
     std::vector<TileShift> order = shifts;  // nearest copies first

@@ -51,7 +51,7 @@ struct BuildReport {
   std::uint64_t selection_solves = 0;  ///< BVP solves during greedy selection
   std::uint64_t selection_pruned = 0;  ///< solves skipped by a lower bound during selection
   std::uint64_t edge_solves = 0;       ///< BVP solves for edges
-  /// Ordered vertex pairs (i != j; over every vertex, or a strided subset of at most 1000
+  /// Ordered vertex pairs (i != j; over every vertex, or a strided subset of at most 200
   /// start vertices when there are more) whose BVP i -> j in tile 0 is infeasible, and whose
   /// BVP to every tile copy of j is infeasible (tiled lattices; equals the first when untiled).
   std::uint64_t pairs_checked = 0;
