@@ -10,7 +10,7 @@ max_duration: 20
 pmax: 4
 tiled: true
 dispersion: both_ways
-samples: 4000
+samples: 8000
 seed: 1
 edge_factor: 2
 max_vertices: 400

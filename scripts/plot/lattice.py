@@ -11,6 +11,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.ticker  # noqa: E402
 
 
 def main(data_path, out_path):
@@ -27,7 +28,7 @@ def main(data_path, out_path):
     vx = [v["v"][0] for v in data["vertices"]]
     vy = [v["v"][1] for v in data["vertices"]]
     ax.quiver(px, py, vx, vy, angles="xy", scale_units="xy", scale=4.0, width=0.003, color="tab:blue", alpha=0.8)
-    ax.scatter(px, py, s=8, color="tab:blue", zorder=3, label=f"{len(px)} vertices (arrows: velocity / 4 s)")
+    ax.scatter(px, py, s=8, color="tab:blue", zorder=3, label=f"{len(px)} vertices (arrows: velocity x 0.25 s)")
     ax.scatter([0], [0], s=50, color="black", marker="*", zorder=4, label="origin (vertex 0)")
     box = [-pmax, pmax, pmax, -pmax, -pmax]
     ax.plot(box, [-pmax, -pmax, pmax, pmax, -pmax], color="gray", lw=1, ls="--", label="tile 0")
@@ -49,6 +50,8 @@ def main(data_path, out_path):
     if ks:
         bx.set_xscale("log")
         bx.set_yscale("log")
+        bx.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        bx.yaxis.set_minor_formatter(matplotlib.ticker.ScalarFormatter())
     bx.set_xlabel("vertices k")
     bx.set_ylabel("dispersion [cost units]")
     bx.grid(True, which="both", alpha=0.3)
