@@ -312,7 +312,8 @@ World generate_obstacle_field(const ObstacleFieldConfig& c) {
       w.boxes.push_back(std::move(b));
     }
   }
-  w.regions.push_back({c.lower[0], c.upper[0], forest_stats(w.trees, (c.upper[0] - c.lower[0]) * (c.upper[1] - c.lower[1]))});
+  if (c.shape == ObstacleShape::cylinders)
+    w.regions.push_back({c.lower[0], c.upper[0], forest_stats(w.trees, (c.upper[0] - c.lower[0]) * (c.upper[1] - c.lower[1]))});
   return w;
 }
 

@@ -1,4 +1,5 @@
 // Greyscale images for ROS map_server maps: PGM (P2 / P5, 8 or 16 bit) and PNG (png.cpp).
+#include <algorithm>
 #include <cctype>
 #include <fmt/format.h>
 #include <fstream>
@@ -53,7 +54,11 @@ GrayImage read_pgm(const std::string& bytes, const std::string& file) {
   img.height = static_cast<int>(h);
   img.maxval = static_cast<int>(maxval);
   const std::size_t n = static_cast<std::size_t>(w * h);
-  img.pixels.resize(n);
+  // Check that the file can hold the raster before allocating it (the header is untrusted):
+  // binary pixels take 1 or 2 bytes, ASCII ones at least a digit and a separator.
+  const std::size_t left = bytes.size() - std::min(r.pos, bytes.size());
+  if (!binary && left / 2 + 1 < n)
+    throw FormatError(file, "pixels", fmt::format("truncated: {} bytes cannot hold {} x {} ASCII pixels", left, w, h));
   if (binary) {
     // Exactly one whitespace character after maxval, then the raster.
     if (r.pos >= bytes.size() || !std::isspace(static_cast<unsigned char>(bytes[r.pos])))
@@ -62,6 +67,10 @@ GrayImage read_pgm(const std::string& bytes, const std::string& file) {
     const std::size_t bpp = maxval > 255 ? 2 : 1;
     if (bytes.size() - r.pos < n * bpp)
       throw FormatError(file, "pixels", fmt::format("truncated: {} bytes of raster, {} x {} needs {}", bytes.size() - r.pos, w, h, n * bpp));
+  }
+  img.pixels.resize(n);
+  if (binary) {
+    const std::size_t bpp = maxval > 255 ? 2 : 1;
     const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + r.pos);
     for (std::size_t i = 0; i < n; ++i)
       img.pixels[i] = static_cast<std::uint16_t>(bpp == 2 ? (p[2 * i] << 8) | p[2 * i + 1] : p[i]);

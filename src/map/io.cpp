@@ -59,9 +59,9 @@ MapData mpl_from_node(const YAML::Node& root, const std::string& file) {
   const double res = as_positive(resolution, file, "resolution");
   MapData m;
   m.kind = "mpl";
-  m.grid = OccupancyGrid(d, o, res, size, Cell::free);
   if (start.IsDefined()) m.start = as_vector(start, file, "start", d);
   if (goal.IsDefined()) m.goal = as_vector(goal, file, "goal", d);
+  // The data list is checked against dim before the grid is allocated (dim is untrusted).
   if (!data.IsDefined()) throw FormatError(file, "data", "missing");
   if (!data.IsSequence()) throw FormatError(file, "data", "must be a list of cell values");
   if (data.size() != cells)
@@ -69,6 +69,7 @@ MapData mpl_from_node(const YAML::Node& root, const std::string& file) {
                                                 d == 2 ? fmt::format("{} x {}", size[0], size[1])
                                                        : fmt::format("{} x {} x {}", size[0], size[1], size[2]),
                                                 cells));
+  m.grid = OccupancyGrid(d, o, res, size, Cell::free);
   auto& out = m.grid.cells();
   std::size_t i = 0;
   for (const auto& v : data) {

@@ -141,8 +141,9 @@ OccupancyGrid rasterize(const World& world, double resolution) {
   auto cell_lo = [&](int k, int i) { return o[k] + i * res; };
   auto cell_hi = [&](int k, int i) { return o[k] + (i + 1) * res; };
   auto range = [&](int k, double lo, double hi, int& a, int& b) {
-    a = std::max(0, static_cast<int>(std::floor((lo - o[k]) / res)) - 1);
-    b = std::min(size[k] - 1, static_cast<int>(std::floor((hi - o[k]) / res)) + 1);
+    // Clamped in double before the conversion: obstacles may lie far outside the bounds.
+    a = static_cast<int>(std::clamp(std::floor((lo - o[k]) / res) - 1, 0.0, static_cast<double>(size[k])));
+    b = static_cast<int>(std::clamp(std::floor((hi - o[k]) / res) + 1, -1.0, static_cast<double>(size[k] - 1)));
   };
   const int nz = dim == 3 ? size[2] : 1;
   for (const auto& t : world.trees) {

@@ -1,0 +1,261 @@
+// `canopy world generate | info | plot | convert`: worlds and maps (docs/formats.md, "canopy
+// world (YAML)" and "Maps read by canopy").
+#include <cmath>
+#include <cstdio>
+#include <fmt/format.h>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "canopy/map/generators.hpp"
+#include "canopy/map/inflate.hpp"
+#include "canopy/map/io.hpp"
+#include "command.hpp"
+#include "plot.hpp"
+
+namespace canopy::cli {
+namespace {
+
+using nlohmann::json;
+
+json num_or_null(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+
+json vec_json(const VecX& v) {
+  json a = json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+json stats_json(const ForestStats& s) {
+  return json{{"trees", s.trees},
+              {"area_m2", s.area},
+              {"trees_per_m2", s.density},
+              {"mean_radius_m", num_or_null(s.mean_radius)},
+              {"mean_free_path_m", num_or_null(s.mean_free_path)},
+              {"corridor_width_m", num_or_null(s.corridor_width)}};
+}
+
+std::string fmt_stats(const ForestStats& s) {
+  return fmt::format("{} trees, {:.4g} trees/m^2, mean free path {:.3g} m, corridor width {:.3g} m, mean radius {:.3g} m",
+                     s.trees, s.density, s.mean_free_path, s.corridor_width, s.mean_radius);
+}
+
+void check_resolution(double r) {
+  if (!(r > 0) || !std::isfinite(r)) throw InvalidArgument(fmt::format("--resolution must be positive, got {}", r));
+}
+
+json map_info(const MapData& m, const std::string& path) {
+  const OccupancyGrid& g = m.grid;
+  json j{{"file", path},
+         {"kind", m.kind},
+         {"dim", g.dim()},
+         {"origin", vec_json(g.origin())},
+         {"upper", vec_json(g.upper())},
+         {"resolution", g.resolution()},
+         {"size", json::array({g.size()[0], g.size()[1], g.size()[2]})},
+         {"cells", g.num_cells()},
+         {"occupied_fraction", g.occupied_fraction()},
+         {"unknown_fraction", g.unknown_fraction()},
+         {"free_fraction", 1 - g.occupied_fraction() - g.unknown_fraction()}};
+  j["start"] = m.start ? vec_json(*m.start) : json(nullptr);
+  j["goal"] = m.goal ? vec_json(*m.goal) : json(nullptr);
+  if (m.start) j["start_blocked"] = g.blocked(*m.start);
+  if (m.goal) j["goal_blocked"] = g.blocked(*m.goal);
+  if (m.world) {
+    const World& w = *m.world;
+    j["trees"] = w.trees.size();
+    j["boxes"] = w.boxes.size();
+    j["seed"] = w.seed;
+    j["stats"] = stats_json(forest_stats(w));
+    json regions = json::array();
+    for (const auto& r : w.regions)
+      regions.push_back(json{{"x_min", r.x_min}, {"x_max", r.x_max}, {"stats", stats_json(forest_stats(w, r.x_min, r.x_max))}});
+    j["regions"] = regions;
+  }
+  return j;
+}
+
+void print_info(const MapData& m, const std::string& path) {
+  const OccupancyGrid& g = m.grid;
+  std::printf("%s: %s map, %dD\n", path.c_str(), m.kind.c_str(), g.dim());
+  const VecX lo = g.origin(), hi = g.upper();
+  std::string cells = fmt::format("{} x {}", g.size()[0], g.size()[1]);
+  std::string extent = fmt::format("[{:.6g}, {:.6g}] x [{:.6g}, {:.6g}]", lo[0], hi[0], lo[1], hi[1]);
+  if (g.dim() == 3) {
+    cells += fmt::format(" x {}", g.size()[2]);
+    extent += fmt::format(" x [{:.6g}, {:.6g}]", lo[2], hi[2]);
+  }
+  std::printf("  grid: %s cells at %.6g m, extent %s m\n", cells.c_str(), g.resolution(), extent.c_str());
+  std::printf("  occupied %.4f, unknown %.4f, free %.4f\n", g.occupied_fraction(), g.unknown_fraction(),
+              1 - g.occupied_fraction() - g.unknown_fraction());
+  const auto pos = [](const VecX& p) {
+    std::string s = "(";
+    for (int i = 0; i < p.size(); ++i) s += fmt::format("{}{:.6g}", i ? ", " : "", p[i]);
+    return s + ")";
+  };
+  if (m.start) std::printf("  start %s%s\n", pos(*m.start).c_str(), g.blocked(*m.start) ? " (in a blocked cell)" : "");
+  if (m.goal) std::printf("  goal %s%s\n", pos(*m.goal).c_str(), g.blocked(*m.goal) ? " (in a blocked cell)" : "");
+  if (m.world) {
+    const World& w = *m.world;
+    std::printf("  world: %zu trees, %zu boxes, seed %llu\n", w.trees.size(), w.boxes.size(),
+                static_cast<unsigned long long>(w.seed));
+    if (!w.trees.empty()) std::printf("  forest: %s\n", fmt_stats(forest_stats(w)).c_str());
+    for (const auto& r : w.regions)
+      std::printf("  region x in [%.6g, %.6g): %s\n", r.x_min, r.x_max, fmt_stats(forest_stats(w, r.x_min, r.x_max)).c_str());
+  }
+}
+
+/// The grid as rows of cell values for the figure: top view (3D: any-occupied projection, unknown
+/// where no cell of the column is occupied but some is unknown), subsampled to at most `max_cells`
+/// per axis by taking the "worst" cell of each block (occupied > unknown > free).
+json grid_image(const OccupancyGrid& g, int max_cells) {
+  const int nx = g.size()[0], ny = g.size()[1], nz = g.size()[2];
+  const int step = std::max(1, (std::max(nx, ny) + max_cells - 1) / max_cells);
+  const int mx = (nx + step - 1) / step, my = (ny + step - 1) / step;
+  std::vector<int> img(static_cast<std::size_t>(mx) * my, 0);
+  const auto rank = [](Cell c) { return c == Cell::occupied ? 2 : c == Cell::unknown ? 1 : 0; };
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        int& v = img[static_cast<std::size_t>(j / step) * mx + i / step];
+        v = std::max(v, rank(g.at({i, j, k})));
+      }
+  json rows = json::array();
+  for (int j = 0; j < my; ++j) {
+    json row = json::array();
+    for (int i = 0; i < mx; ++i) row.push_back(img[static_cast<std::size_t>(j) * mx + i]);
+    rows.push_back(std::move(row));
+  }
+  return json{{"cells", rows}, {"step", step}};
+}
+
+void add_generate(CLI::App& parent) {
+  struct Opts {
+    std::string config, out;
+    std::uint64_t seed = 0;
+    bool seed_set = false, json_out = false;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c = parent.add_subcommand("generate", "generate a world (forest or obstacle field) from a YAML generator config");
+  c->add_option("config", o->config, "generator config (data/worlds/*.yaml)")->required();
+  c->add_option("-o,--output", o->out, "world file to write")->required();
+  auto* seed = c->add_option("--seed", o->seed, "override the config's seed");
+  c->add_flag("--json", o->json_out, "print the measured statistics as JSON");
+  c->callback([o, seed] {
+    GeneratorConfig gc = read_generator_config(o->config);
+    if (seed->count()) gc.forest.seed = gc.field.seed = o->seed;
+    World w;
+    try {
+      w = generate(gc);
+    } catch (const InvalidArgument& e) {
+      throw FormatError(o->config, "", e.what());
+    }
+    write_world(w, o->out);
+    if (o->json_out) {
+      json regions = json::array();
+      for (const auto& r : w.regions) regions.push_back(json{{"x_min", r.x_min}, {"x_max", r.x_max}, {"stats", stats_json(r.stats)}});
+      std::printf("%s\n", json{{"world", o->out}, {"generator", gc.kind}, {"seed", w.seed}, {"trees", w.trees.size()},
+                               {"boxes", w.boxes.size()}, {"regions", regions}}
+                              .dump(2)
+                              .c_str());
+    } else {
+      std::printf("%s: %s world, seed %llu, %zu trees, %zu boxes\n", o->out.c_str(), gc.kind.c_str(),
+                  static_cast<unsigned long long>(w.seed), w.trees.size(), w.boxes.size());
+      for (const auto& r : w.regions)
+        std::printf("  region x in [%.6g, %.6g): %s\n", r.x_min, r.x_max, fmt_stats(r.stats).c_str());
+    }
+  });
+}
+
+void add_info(CLI::App& parent) {
+  struct Opts {
+    std::string path;
+    double resolution = 0.1;
+    bool json_out = false;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c = parent.add_subcommand("info", "dimensions, occupancy and density statistics of a world or map (any format)");
+  c->add_option("map", o->path, "canopy world, MPL/JPS YAML map or ROS map_server YAML")->required();
+  c->add_option("--resolution", o->resolution, "rasterisation resolution for worlds (m)")->capture_default_str();
+  c->add_flag("--json", o->json_out, "print JSON");
+  c->callback([o] {
+    check_resolution(o->resolution);
+    const MapData m = load_map(o->path, o->resolution);
+    if (o->json_out) std::printf("%s\n", map_info(m, o->path).dump(2).c_str());
+    else print_info(m, o->path);
+  });
+}
+
+void add_plot(CLI::App& parent) {
+  struct Opts {
+    std::string path, out;
+    double resolution = 0.1, inflate_radius = 0;
+    std::string title;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c = parent.add_subcommand("plot", "figure: top view of a world or map (3D: projection along z)");
+  c->add_option("map", o->path, "canopy world, MPL/JPS YAML map or ROS map_server YAML")->required();
+  c->add_option("-o,--output", o->out, "PNG to write")->required();
+  c->add_option("--resolution", o->resolution, "rasterisation resolution for worlds (m)")->capture_default_str();
+  c->add_option("--inflate", o->inflate_radius, "also show the map inflated by this robot radius (m)");
+  c->add_option("--title", o->title, "figure title (default: the file name)");
+  c->callback([o] {
+    check_resolution(o->resolution);
+    if (!(o->inflate_radius >= 0) || !std::isfinite(o->inflate_radius))
+      throw InvalidArgument(fmt::format("--inflate must be >= 0, got {}", o->inflate_radius));
+    const MapData m = load_map(o->path, o->resolution);
+    json data = map_info(m, o->path);
+    data["title"] = o->title.empty() ? o->path : o->title;
+    constexpr int kMaxCells = 1600;
+    if (!m.world) data["image"] = grid_image(m.grid, kMaxCells);
+    if (o->inflate_radius > 0) {
+      data["inflated"] = grid_image(inflate(m.grid, o->inflate_radius), kMaxCells);
+      data["inflate_radius"] = o->inflate_radius;
+    }
+    if (m.world) {
+      const World& w = *m.world;
+      json trees = json::array(), boxes = json::array();
+      for (const auto& t : w.trees) trees.push_back(json::array({t.x, t.y, t.radius}));
+      for (const auto& b : w.boxes) boxes.push_back(json::array({b.lower[0], b.lower[1], b.upper[0], b.upper[1]}));
+      data["world"] = json{{"lower", vec_json(w.lower)}, {"upper", vec_json(w.upper)}, {"trees", trees}, {"boxes", boxes}};
+    }
+    make_figure("world", data, o->out);
+    std::printf("wrote %s\n", o->out.c_str());
+  });
+}
+
+void add_convert(CLI::App& parent) {
+  struct Opts {
+    std::string path, out, format = "mpl";
+    double resolution = 0.1, inflate_radius = 0;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c = parent.add_subcommand("convert", "write a world or map as an MPL/JPS YAML or ROS map_server map");
+  c->add_option("map", o->path, "canopy world, MPL/JPS YAML map or ROS map_server YAML")->required();
+  c->add_option("-o,--output", o->out, "YAML to write (map_server: plus a .pgm next to it)")->required();
+  c->add_option("--format", o->format, "mpl | map_server")->check(CLI::IsMember({"mpl", "map_server"}))->capture_default_str();
+  c->add_option("--resolution", o->resolution, "rasterisation resolution for worlds (m)")->capture_default_str();
+  c->add_option("--inflate", o->inflate_radius, "inflate by this robot radius first (m)");
+  c->callback([o] {
+    check_resolution(o->resolution);
+    if (!(o->inflate_radius >= 0) || !std::isfinite(o->inflate_radius))
+      throw InvalidArgument(fmt::format("--inflate must be >= 0, got {}", o->inflate_radius));
+    const MapData m = load_map(o->path, o->resolution);
+    const OccupancyGrid g = o->inflate_radius > 0 ? inflate(m.grid, o->inflate_radius) : m.grid;
+    if (o->format == "mpl") write_mpl_yaml(g, o->out, m.start, m.goal);
+    else write_map_server(g, o->out);
+    std::printf("wrote %s (%s, %d x %d%s cells)\n", o->out.c_str(), o->format.c_str(), g.size()[0], g.size()[1],
+                g.dim() == 3 ? fmt::format(" x {}", g.size()[2]).c_str() : "");
+  });
+}
+
+const Registration reg("world", [](CLI::App& app) {
+  auto* world = app.add_subcommand("world", "worlds and maps: generate forests and obstacle fields, inspect, plot, convert");
+  world->require_subcommand(1);
+  add_generate(*world);
+  add_info(*world);
+  add_plot(*world);
+  add_convert(*world);
+});
+
+}  // namespace
+}  // namespace canopy::cli
