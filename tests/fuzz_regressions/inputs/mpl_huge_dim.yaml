@@ -1,0 +1,4 @@
+- origin: [0, 0]
+- dim: [65536, 65536]
+- resolution: 1
+- data: [0]

@@ -1,0 +1,131 @@
+// Regression tests for the inputs the fuzz targets (fuzz/, docs/fuzzing.md) found: each
+// replays the input from tests/fuzz_regressions/inputs/ through the reader that failed on it
+// and asserts the documented behaviour (a FormatError naming the field, or a known answer).
+// Before the fixes these inputs hung, allocated gigabytes, or hit undefined behaviour.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <future>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "canopy/lattice/io.hpp"
+#include "canopy/map/io.hpp"
+#include "canopy/map/world.hpp"
+
+namespace {
+
+std::string input_path(const std::string& name) { return std::string(CANOPY_SOURCE_DIR) + "/tests/fuzz_regressions/inputs/" + name; }
+
+std::string read_input(const std::string& name) {
+  std::ifstream in(input_path(name), std::ios::binary);
+  EXPECT_TRUE(in) << "missing regression input " << name;
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// Runs f on its own thread; a hang (the bug some of these inputs caused) ends the test
+/// executable after `seconds` instead of blocking the suite until the ctest timeout.
+template <class F>
+void with_watchdog(const char* what, int seconds, F f) {
+  auto done = std::make_shared<std::promise<void>>();
+  auto finished = done->get_future();
+  std::thread([done, f]() mutable {
+    f();
+    done->set_value();
+  }).detach();
+  if (finished.wait_for(std::chrono::seconds(seconds)) != std::future_status::ready) {
+    std::fprintf(stderr, "FAILED: %s did not finish within %d s (a hang)\n", what, seconds);
+    std::_Exit(1);
+  }
+}
+
+template <class F>
+canopy::FormatError expect_format_error(F&& f) {
+  try {
+    f();
+  } catch (const canopy::FormatError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "no FormatError thrown";
+  return canopy::FormatError("", "", "none");
+}
+
+// lattice_file_fuzz: a header whose vertex / edge count does not match the arrays, with a
+// correct checksum. The reader reserved/resized the arrays from the header's counts first
+// (hundreds of GB: std::bad_alloc or an out-of-memory abort instead of a FormatError).
+TEST(FuzzRegressions, LatticeHeaderWithHugeVertexCount) {
+  const std::string bytes = read_input("lattice_huge_vertex_count.lattice");
+  const auto e = expect_format_error([&] { (void)canopy::parse_lattice(bytes, "huge_vertices.lattice"); });
+  EXPECT_EQ(e.file(), "huge_vertices.lattice");
+  const auto e2 = expect_format_error([&] { (void)canopy::read_lattice(input_path("lattice_huge_vertex_count.lattice")); });
+  EXPECT_NE(std::string(e2.what()).find("lattice_huge_vertex_count.lattice"), std::string::npos);
+}
+
+TEST(FuzzRegressions, LatticeHeaderWithHugeEdgeCount) {
+  const std::string bytes = read_input("lattice_huge_edge_count.lattice");
+  const auto e = expect_format_error([&] { (void)canopy::parse_lattice(bytes, "huge_edges.lattice"); });
+  EXPECT_EQ(e.file(), "huge_edges.lattice");
+}
+
+// authors_json_fuzz: a polynomial edge with coefficients of 1e200 whose recomputed cost is
+// NaN; the edge-factor loop (cost <= factor * dispersion) never ended. Now: FormatError
+// naming the edge's polys.
+TEST(FuzzRegressions, AuthorsJsonPolynomialWithNonFiniteCost) {
+  const std::string text = read_input("authors_nan_cost.json");
+  for (const bool drop : {false, true}) {
+    canopy::AuthorsImportOptions options;
+    options.drop_limit_violations = drop;
+    std::string field;
+    with_watchdog("import_authors_lattice_text", 60, [&text, &field, options] {
+      try {
+        (void)canopy::import_authors_lattice_text(text, "nan_cost.json", options);
+        field = "<no error>";
+      } catch (const canopy::FormatError& e) {
+        field = e.field();
+      }
+    });
+    EXPECT_EQ(field, "edges[2].polys");
+  }
+  EXPECT_THROW((void)canopy::read_lattice(input_path("authors_nan_cost.json")), canopy::FormatError);
+}
+
+// image_fuzz: a 20-byte PGM header announcing 50000 x 40000 pixels; the reader allocated the
+// 4 GB raster before finding the file too short.
+TEST(FuzzRegressions, PgmHeaderLargerThanFile) {
+  for (const char* name : {"pgm_p5_huge_size.pgm", "pgm_p2_huge_size.pgm"}) {
+    const auto e = expect_format_error([&] { (void)canopy::read_image(input_path(name)); });
+    EXPECT_EQ(e.field(), "pixels") << name << ": " << e.what();
+  }
+}
+
+// map_fuzz: an MPL map with dim [65536, 65536] and one data value; the 4 GB grid was
+// allocated before the data list was counted.
+TEST(FuzzRegressions, MplDimLargerThanData) {
+  const auto e = expect_format_error([&] { (void)canopy::load_map(input_path("mpl_huge_dim.yaml")); });
+  EXPECT_EQ(e.field(), "data") << e.what();
+  EXPECT_THROW((void)canopy::read_mpl_yaml(input_path("mpl_huge_dim.yaml")), canopy::FormatError);
+}
+
+// world_fuzz: a tree at x = 1e300, far outside the bounds; rasterize converted its cell range
+// to int (undefined behaviour, caught by UBSan). The tree touches no cell: every cell is free.
+TEST(FuzzRegressions, WorldTreeFarOutsideBounds) {
+  const canopy::World w = canopy::read_world(input_path("world_far_tree.yaml"));
+  ASSERT_EQ(w.trees.size(), 1u);
+  const canopy::OccupancyGrid g = canopy::rasterize(w, 1.0);
+  ASSERT_EQ(g.cells().size(), 100u);
+  for (auto c : g.cells()) EXPECT_EQ(c, static_cast<std::uint8_t>(canopy::Cell::free));
+  // Through load_map too (the world path of the map reader).
+  const canopy::MapData m = canopy::load_map(input_path("world_far_tree.yaml"), 0.5);
+  EXPECT_EQ(m.kind, "world");
+  for (auto c : m.grid.cells()) EXPECT_EQ(c, static_cast<std::uint8_t>(canopy::Cell::free));
+}
+
+}  // namespace
