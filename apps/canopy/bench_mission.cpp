@@ -1,0 +1,118 @@
+#include "bench_mission.hpp"
+
+#include <cmath>
+#include <fmt/format.h>
+
+#include "canopy/adaptive/adaptive_planner.hpp"
+#include "canopy/core/error.hpp"
+#include "canopy/search/input_sampling.hpp"
+#include "canopy/search/lattice_planner.hpp"
+
+namespace canopy::cli::bench {
+
+SimConfig sim_config(const MissionSetup& s, int dim) {
+  SimConfig c;
+  c.mission.replan_period = s.replan_period;
+  c.mission.budget_ms = s.budget_ms;
+  c.mission.timing = TimingMode::work;
+  c.mission.ms_per_check = s.ms_per_check;
+  c.mission.robot_radius = s.robot_radius;
+  c.mission.window_size = VecX::Constant(dim, s.horizon);
+  c.sensor.range = s.sensor_range;
+  c.map_resolution = s.resolution;
+  c.max_time = s.max_time;
+  c.stuck_time = s.stuck_time;
+  c.validate(dim);
+  return c;
+}
+
+std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, const Lattice& lat, const MissionSetup& s) {
+  switch (spec.kind) {
+    case PlannerSpec::Kind::adaptive: {
+      AdaptivePlannerOptions ao;
+      ao.ms_per_check = s.ms_per_check;
+      return std::make_unique<AdaptivePlanner>(AdaptivePlanner::from_lattices({{"main", &lat}}, ao));
+    }
+    case PlannerSpec::Kind::lattice:
+      return std::make_unique<LatticePlanner>(lat.graph(spec.vertices));
+    case PlannerSpec::Kind::baseline: {
+      InputSamplingOptions io;
+      io.dim = lat.params.dynamics.dim;
+      io.limits = lat.params.dynamics.limits;
+      io.rho = lat.params.rho;
+      io.control = lat.params.dynamics.order == 2 ? ControlKind::acc : ControlKind::jerk;
+      io.levels = spec.levels;
+      io.u_max = spec.u_max;
+      if (io.control == ControlKind::acc) io.u_max = std::min(io.u_max, io.limits.amax);
+      return std::make_unique<InputSamplingPlanner>(io);
+    }
+  }
+  throw InvalidArgument("bench: unknown planner kind");
+}
+
+std::vector<PlannerSpec> planner_specs(const Lattice& lat, bool fixed_members, const std::vector<int>& baseline_levels) {
+  std::vector<PlannerSpec> v;
+  PlannerSpec a;
+  a.kind = PlannerSpec::Kind::adaptive;
+  a.name = "adaptive";
+  v.push_back(a);
+  if (fixed_members) {
+    for (auto k : lat.family) {
+      PlannerSpec l;
+      l.kind = PlannerSpec::Kind::lattice;
+      l.vertices = k;
+      l.name = fmt::format("lattice-{}", k);
+      v.push_back(l);
+    }
+  }
+  for (int n : baseline_levels) {
+    PlannerSpec b;
+    b.kind = PlannerSpec::Kind::baseline;
+    b.levels = n;
+    const int per_axis = 2 * n + 1;
+    b.name = fmt::format("input-sampling-{}x{}", per_axis, per_axis);
+    v.push_back(b);
+  }
+  return v;
+}
+
+MissionRun fly(const World& world, const PlannerSpec& spec, const Lattice& lat, const MissionSetup& s,
+               std::uint64_t seed) {
+  MissionRun run;
+  run.planner = spec.name;
+  run.seed = seed;
+  try {
+    auto planner = make_planner(spec, lat, s);
+    run.result = simulate(world, *planner, sim_config(s, world.dim));
+  } catch (const Error& e) {
+    run.error = true;
+    run.result.message = e.what();
+  }
+  return run;
+}
+
+std::vector<double> distance_on_grid(const SimResult& r, const std::vector<double>& grid) {
+  std::vector<double> out(grid.size(), std::nan(""));
+  if (r.trajectory.empty() || r.goal.size() == 0) return out;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    while (j + 1 < r.trajectory.size() && r.trajectory[j + 1].t <= grid[i] && r.trajectory[j + 1].t <= r.mission_time + 1e-9)
+      ++j;
+    out[i] = (VecX(r.trajectory[j].state.pos()) - r.goal).norm();
+  }
+  return out;
+}
+
+std::vector<double> dispersion_on_grid(const SimResult& r, const std::vector<double>& grid) {
+  std::vector<double> out(grid.size(), std::nan(""));
+  if (r.log.empty()) return out;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (grid[i] > r.mission_time + 1e-9) break;
+    while (j + 1 < r.log.size() && r.log[j + 1].record.time <= grid[i]) ++j;
+    out[i] = r.log[j].dispersion;
+  }
+  return out;
+}
+
+}  // namespace canopy::cli::bench
