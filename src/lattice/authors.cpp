@@ -53,7 +53,17 @@ struct Ctx {
     if (n != 0 && v.size() != n) fail(field, fmt::format("has {} numbers, expected {}", v.size(), n));
     std::vector<double> out;
     out.reserve(v.size());
-    for (std::size_t i = 0; i < v.size(); ++i) out.push_back(number(v[i], fmt::format("{}[{}]", field, i)));
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      const json& x = v[i];
+      if (x.is_number()) {
+        const double d = x.get<double>();
+        if (std::isfinite(d)) {
+          out.push_back(d);
+          continue;
+        }
+      }
+      number(x, fmt::format("{}[{}]", field, i));  // throws with the field named
+    }
     return out;
   }
 };
@@ -345,6 +355,8 @@ Lattice import_authors_lattice_text(const std::string& text, const std::string& 
       // Costs: ours is rho*T + integral |u|^2 with u the q-th derivative of position.
       const double effort = effort_of(s, q);
       const double ours = P.rho * T + effort;
+      if (!std::isfinite(ours))  // e.g. huge coefficients: a NaN cost would never satisfy the edge-factor loop below
+        cx.fail(f + ".polys", fmt::format("the cost rho*T + integral |u|^2 of this polynomial is not finite ({})", ours));
       ++rep.costs_checked;
       const double rel = std::abs(cost - ours) / std::max(ours, 1e-300);
       sum_rel += rel;

@@ -154,9 +154,10 @@ void validate_lattice(const Lattice& L) {
     for (std::size_t e = 0; e < L.segments.size(); ++e) {
       const auto& S = L.segments[e];
       if (S.dim() != d) throw InvalidArgument(fmt::format("lattice: segment {} has d = {}, the lattice d = {}", e, S.dim(), d));
-      check_finite(S.duration(), fmt::format("segment {} duration", e));
+      if (!std::isfinite(S.duration())) check_finite(S.duration(), fmt::format("segment {} duration", e));
       for (int a = 0; a < d; ++a)
-        for (int k = 0; k < S.num_coeffs(); ++k) check_finite(S.coeff(a, k), fmt::format("segment {} coefficient ({}, {})", e, a, k));
+        for (int k = 0; k < S.num_coeffs(); ++k)
+          if (!std::isfinite(S.coeff(a, k))) check_finite(S.coeff(a, k), fmt::format("segment {} coefficient ({}, {})", e, a, k));
     }
   }
 }
