@@ -1,0 +1,354 @@
+// Tests that need the BVP: the input-sampling baseline, exact final segments, moving starts,
+// PLAN.json round trips and verify_plan's rejections, on a small lattice built here from BVPs.
+// The plans on the authors' forest map with built lattices are in plan_heavy_test.cpp.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "canopy/search/input_sampling.hpp"
+#include "canopy/search/lattice_planner.hpp"
+#include "canopy/search/plan_io.hpp"
+#include "canopy/search/verify.hpp"
+#include "search_test_util.hpp"
+
+using namespace canopy;
+
+namespace {
+
+VecX v2(double x, double y) {
+  VecX p(2);
+  p << x, y;
+  return p;
+}
+
+OccupancyGrid free_map(double L = 10, double res = 0.1) {
+  return OccupancyGrid(2, v2(-L, -L), res, {static_cast<int>(2 * L / res), static_cast<int>(2 * L / res), 1});
+}
+
+// A small tiled lattice built here from BVPs between hand-picked vertices (the greedy builder
+// is exercised by the lattice tests and the heavy search tests).
+struct SmallLattice {
+  std::vector<std::size_t> family;
+  std::vector<LatticeGraphPtr> graphs;
+  LatticeGraphPtr graph(std::size_t i) const { return graphs.at(i); }
+  std::size_t default_member() const { return 1; }
+};
+
+const SmallLattice& test_lattice() {
+  static const SmallLattice lat = [] {
+    LatticeParams params;
+    params.dynamics.dim = 2;
+    params.dynamics.order = 3;
+    params.dynamics.limits = Limits{3, 3, kInf};
+    params.rho = 10;
+    params.max_duration = 20;
+    params.pmax = 2;
+    params.tiled = true;
+    const BvpSolver solver(params.dynamics, params.bvp_options());
+    std::vector<State> verts;
+    const double vs[5][2] = {{0, 0}, {1.5, 0}, {-1.5, 0}, {0, 1.5}, {0, -1.5}};
+    for (const auto& v : vs)
+      for (double y : {0.0, 1.0, -1.0})
+        for (double x : {0.0, 1.0, -1.0}) verts.push_back(State::from(v2(x, y), v2(v[0], v[1]), v2(0, 0)));
+    SmallLattice out;
+    for (std::size_t n : {9, 27, 45}) {
+      const double max_cost = 60.0;
+      std::vector<State> vn(verts.begin(), verts.begin() + static_cast<long>(n));
+      std::vector<EdgeSpec> edges;
+      for (std::uint32_t i = 0; i < n; ++i)
+        for (int ty = -1; ty <= 1; ++ty)
+          for (int tx = -1; tx <= 1; ++tx)
+            for (std::uint32_t j = 0; j < n; ++j) {
+              if (i == j && tx == 0 && ty == 0) continue;
+              const State to = vn[j].translated(v2(4.0 * tx, 4.0 * ty));
+              EdgeSpec e;
+              const BvpResult r = solver.solve(vn[i], to, e.segment);
+              if (!r.ok() || r.cost > max_cost) continue;
+              e.from = i;
+              e.edge = LatticeEdge{j, {static_cast<std::int8_t>(tx), static_cast<std::int8_t>(ty), 0}, r.cost, r.duration};
+              edges.push_back(e);
+            }
+      out.family.push_back(out.graphs.size());
+      out.graphs.push_back(std::make_shared<const LatticeGraph>(params, vn, edges, max_cost / 2));
+    }
+    return out;
+  }();
+  return lat;
+}
+
+InputSamplingOptions baseline_options(const Limits& lim, double rho = 10) {
+  InputSamplingOptions o;
+  o.dim = 2;
+  o.limits = lim;
+  o.rho = rho;
+  return o;
+}
+
+VerifyReport check(const PlanResult& res, const OccupancyGrid& raw, double radius, const Planner& p, const PlanRequest& r) {
+  VerifyOptions vo;
+  vo.robot_radius = radius;
+  vo.order = p.dynamics().order;
+  vo.limits = p.dynamics().limits;
+  vo.goal = r.goal.position;
+  vo.goal_tolerance = r.goal.tolerance;
+  vo.start = VecX(r.start.pos());
+  return verify_plan(res.trajectory, raw, vo);
+}
+
+OccupancyGrid forest(std::mt19937& rng, double L, const std::vector<VecX>& clear) {
+  return canopy::test::random_map(rng, L, 0.1, 25, clear, 1.5);
+}
+
+}  // namespace
+
+TEST(InputSampling, PlansValidTrajectoriesWithEqualCostUnderBothHeuristics) {
+  std::mt19937 rng(21);
+  const Limits lim{3, 3, kInf};
+  for (int trial = 0; trial < 4; ++trial) {
+    const VecX start = v2(-7, -7), goal = v2(7, 6);
+    const OccupancyGrid raw = forest(rng, 10, {start, goal});
+    const OccupancyGrid map = planning_map(raw, 0.2);
+    PlanRequest r;
+    r.map = &map;
+    r.start = State::at_rest(start, 3);
+    r.goal.position = goal;
+    r.goal.tolerance = 1.0;
+    double cost[2];
+    for (int h = 0; h < 2; ++h) {
+      auto o = baseline_options(lim);
+      o.heuristic = h ? HeuristicKind::min_time : HeuristicKind::distance;
+      InputSamplingPlanner planner(o);
+      EXPECT_EQ(planner.num_inputs(), 9u);
+      const PlanResult res = planner.plan(r);
+      ASSERT_TRUE(res.solved()) << trial << ": " << res.message;
+      const VerifyReport rep = check(res, raw, 0.2, planner, r);
+      EXPECT_TRUE(rep.ok) << rep.summary();
+      // every primitive lasts dt and costs (rho + |u|^2) dt
+      EXPECT_NEAR(res.trajectory.duration(), res.trajectory.size() * 1.0, 1e-9);
+      EXPECT_GE(res.cost, 10.0 * res.trajectory.duration() - 1e-9);
+      cost[h] = res.cost;
+    }
+    EXPECT_NEAR(cost[0], cost[1], 1e-9);
+  }
+}
+
+TEST(InputSampling, AccelerationInputsAndFinerGrids) {
+  const OccupancyGrid map = planning_map(free_map(), 0.2);
+  auto o = baseline_options(Limits{3, 3, kInf});
+  o.control = ControlKind::acc;
+  o.u_max = 2;
+  o.levels = 2;
+  o.dt = 0.5;
+  InputSamplingPlanner planner(o);
+  EXPECT_EQ(planner.num_inputs(), 25u);
+  EXPECT_EQ(planner.dynamics().order, 2);
+  PlanRequest r;
+  r.map = &map;
+  r.start = State::at_rest(v2(-5, 0), 2);
+  r.goal.position = v2(5, 1);
+  r.goal.tolerance = 0.5;
+  const PlanResult res = planner.plan(r);
+  ASSERT_TRUE(res.solved()) << res.message;
+  EXPECT_TRUE(res.trajectory.is_continuous(2));
+  EXPECT_LE(res.trajectory.max_abs(1), 3 + 1e-9);
+  EXPECT_LE(res.trajectory.max_abs(2), 2 + 1e-9);
+}
+
+TEST(InputSampling, RejectsBadOptionsAndHonoursBudgets) {
+  auto o = baseline_options(Limits{3, 3, 1.0});
+  EXPECT_THROW(InputSamplingPlanner{o}, InvalidArgument);  // u_max 2 > jmax 1
+  o = baseline_options(Limits{3, 3, kInf});
+  o.dt = 0;
+  EXPECT_THROW(InputSamplingPlanner{o}, InvalidArgument);
+  o = baseline_options(Limits{3, 3, kInf});
+  o.levels = 0;
+  EXPECT_THROW(InputSamplingPlanner{o}, InvalidArgument);
+  InputSamplingPlanner planner(baseline_options(Limits{3, 3, kInf}));
+  const OccupancyGrid map = planning_map(free_map(), 0.2);
+  PlanRequest r;
+  r.map = &map;
+  r.start = State::at_rest(v2(-8, -8), 3);
+  r.goal.position = v2(8, 8);
+  r.goal.tolerance = 0.5;
+  r.budget.collision_checks = 10;
+  EXPECT_EQ(planner.plan(r).status, PlanStatus::budget_exhausted);
+  r.budget = Budget{};
+  std::atomic<bool> cancel{true};
+  r.cancel = &cancel;
+  EXPECT_EQ(planner.plan(r).status, PlanStatus::cancelled);
+  r.cancel = nullptr;
+  r.start(0, 0) = std::nan("");
+  EXPECT_EQ(planner.plan(r).status, PlanStatus::invalid_start);
+}
+
+TEST(LatticePlannerBvp, ExactFinalSegmentEndsInTheGivenState) {
+  const SmallLattice& lat = test_lattice();
+  const OccupancyGrid raw = free_map(12);
+  const OccupancyGrid map = planning_map(raw, 0.2);
+  LatticePlanner planner(lat.graph(lat.default_member()));
+  PlanRequest r;
+  r.map = &map;
+  r.start = State::at_rest(v2(-6, -3), 3);
+  r.goal.position = v2(5, 4);
+  r.goal.tolerance = 1.5;
+  State fin = State::at_rest(v2(5.3, 4.2), 3);
+  r.goal.exact_final = fin;
+  const PlanResult res = planner.plan(r);
+  ASSERT_TRUE(res.solved()) << res.message;
+  EXPECT_GE(res.stats.online_bvps, 1u);
+  const State end = res.trajectory.state_at(res.trajectory.duration(), 3);
+  EXPECT_LT(end.max_abs_diff(fin), 1e-6);
+  const VerifyReport rep = check(res, raw, 0.2, planner, r);
+  EXPECT_TRUE(rep.ok) << rep.summary();
+}
+
+TEST(LatticePlannerBvp, MovingStartConnectsByOnlineBvps) {
+  const SmallLattice& lat = test_lattice();
+  const OccupancyGrid raw = free_map(12);
+  const OccupancyGrid map = planning_map(raw, 0.2);
+  for (bool parallel : {true, false}) {
+    LatticePlannerOptions o;
+    o.parallel_start = parallel;
+    LatticePlanner planner(lat.graph(lat.default_member()), o);
+    PlanRequest r;
+    r.map = &map;
+    r.start = State::from(v2(-6, -3), v2(1.5, -0.5), v2(0.5, 0.2));
+    r.goal.position = v2(6, 5);
+    r.goal.tolerance = 1.0;
+    const PlanResult res = planner.plan(r);
+    ASSERT_TRUE(res.solved()) << res.message;
+    EXPECT_GT(res.stats.online_bvps, 0u);
+    const State s0 = res.trajectory.state_at(0, 3);
+    EXPECT_LT(s0.max_abs_diff(r.start), 1e-6);
+    const VerifyReport rep = check(res, raw, 0.2, planner, r);
+    EXPECT_TRUE(rep.ok) << rep.summary();
+  }
+}
+
+TEST(LatticePlannerBvp, HeuristicNeverExceedsBvpCosts) {
+  // The cost of any primitive from x into the goal ball is at least the heuristic.
+  const SmallLattice& lat = test_lattice();
+  const auto g = lat.graph(lat.default_member());
+  BvpSolver solver(g->dynamics(), g->params().bvp_options());
+  std::mt19937 rng(8);
+  std::uniform_real_distribution<double> p(-4, 4), v(-3, 3), a(-3, 3);
+  int tested = 0;
+  for (int k = 0; k < 400; ++k) {
+    const State x = State::from(v2(p(rng), p(rng)), v2(v(rng), v(rng)), v2(a(rng), a(rng)));
+    const State y = State::from(v2(p(rng), p(rng)), v2(v(rng), v(rng)), v2(a(rng), a(rng)));
+    const BvpResult br = solver.solve(x, y);
+    if (!br.ok()) continue;
+    ++tested;
+    GoalRegion goal;
+    goal.position = VecX(y.pos()) + v2(0.2, -0.1);
+    goal.tolerance = 0.5;
+    for (auto h : {HeuristicKind::distance, HeuristicKind::min_time})
+      EXPECT_LE(heuristic_cost(h, x, goal, g->dynamics().limits, g->params().rho), br.cost + 1e-9);
+  }
+  EXPECT_GT(tested, 50);
+}
+
+TEST(LatticePlannerBvp, EveryMemberPlansValidTrajectoriesEagerAndLazy) {
+  const SmallLattice& lat = test_lattice();
+  std::mt19937 rng(31);
+  const VecX start = v2(-7, -7), goal = v2(7, 7);
+  const OccupancyGrid raw = forest(rng, 10, {start, goal});
+  const OccupancyGrid map = planning_map(raw, 0.25);
+  PlanRequest r;
+  r.map = &map;
+  r.start = State::at_rest(start, 3);
+  r.goal.position = goal;
+  r.goal.tolerance = 1.0;
+  for (auto k : lat.family) {  // member index
+    double cost[2];
+    for (bool lazy : {false, true}) {
+      LatticePlannerOptions o;
+      o.lazy = lazy;
+      LatticePlanner planner(lat.graph(k), o);
+      const PlanResult res = planner.plan(r);
+      if (!res.solved()) {
+        EXPECT_EQ(res.status, PlanStatus::no_path) << k;
+        cost[lazy] = kInf;
+        continue;
+      }
+      const VerifyReport rep = check(res, raw, 0.25, planner, r);
+      EXPECT_TRUE(rep.ok) << k << ": " << rep.summary();
+      cost[lazy] = res.cost;
+    }
+    if (std::isfinite(cost[0])) {
+      EXPECT_NEAR(cost[0], cost[1], 1e-9 * cost[0]) << k;
+    }
+  }
+}
+
+TEST(PlanJson, RoundTripsAndRejectsMalformedFiles) {
+  const SmallLattice& lat = test_lattice();
+  const OccupancyGrid map = planning_map(free_map(), 0.2);
+  LatticePlanner planner(lat.graph(lat.default_member()));
+  PlanRequest r;
+  r.map = &map;
+  r.start = State::at_rest(v2(-5, 0), 3);
+  r.goal.position = v2(5, 0);
+  const PlanResult res = planner.plan(r);
+  ASSERT_TRUE(res.solved());
+  const auto j = plan_to_json(res, planner);
+  const PlanFile back = parse_plan_json(j.dump());
+  EXPECT_EQ(back.status, "solved");
+  ASSERT_EQ(back.trajectory.size(), res.trajectory.size());
+  EXPECT_DOUBLE_EQ(*back.duration, res.trajectory.duration());
+  EXPECT_DOUBLE_EQ(back.limits.vmax, 3.0);
+  for (double t = 0; t < res.trajectory.duration(); t += 0.1)
+    EXPECT_LT((back.trajectory.eval(0, t) - res.trajectory.eval(0, t)).norm(), 1e-12);
+  EXPECT_THROW(parse_plan_json("{"), FormatError);
+  EXPECT_THROW(parse_plan_json("[]"), FormatError);
+  auto bad = j;
+  bad["status"] = "great";
+  EXPECT_THROW(parse_plan_json(bad.dump()), FormatError);
+  bad = j;
+  bad.erase("segments");
+  EXPECT_THROW(parse_plan_json(bad.dump()), FormatError);
+  bad = j;
+  bad["segments"][0]["coefficients"] = {{1.0, 2.0}};
+  EXPECT_THROW(parse_plan_json(bad.dump()), FormatError);
+  bad = j;
+  bad["segments"][0]["duration"] = -1;
+  EXPECT_THROW(parse_plan_json(bad.dump()), FormatError);
+  PlanResult failed;
+  failed.status = PlanStatus::no_path;
+  const auto jf = plan_to_json(failed, planner);
+  EXPECT_TRUE(jf["cost"].is_null());
+  EXPECT_TRUE(jf["duration"].is_null());
+  EXPECT_EQ(parse_plan_json(jf.dump()).status, "no_path");
+}
+
+TEST(Verify, FindsCollisionsJumpsLimitBreaksAndMissedGoals) {
+  OccupancyGrid raw = free_map();
+  raw.set(raw.cell_of(v2(0, 0.25)), Cell::occupied);
+  VerifyOptions vo;
+  vo.robot_radius = 0.3;
+  vo.order = 3;
+  vo.limits = Limits{2, 10, kInf};
+  auto line = [](double x0, double x1, double T) {
+    return canopy::test::smooth_segment(v2(x0, 0), v2(x1, 0), T);
+  };
+  Trajectory ok({line(-5, -1, 4), line(-1, -1, 1)});
+  vo.goal = v2(-1, 0);
+  EXPECT_TRUE(verify_plan(ok, raw, vo).ok) << verify_plan(ok, raw, vo).summary();
+  Trajectory hits({line(-5, 5, 8)});  // passes 0.2 m from the occupied cell at y in [0.2, 0.3)
+  vo.goal = v2(5, 0);
+  auto rep = verify_plan(hits, raw, vo);
+  EXPECT_FALSE(rep.ok);
+  EXPECT_LT(rep.min_clearance, 0.3);
+  Trajectory jump({line(-5, -1, 4), line(-0.9, 0, 1)});
+  vo.goal = v2(0, 0);
+  EXPECT_FALSE(verify_plan(jump, free_map(), vo).ok);
+  Trajectory fast({line(-5, 5, 2)});  // 1.875 * 10 / 2 > vmax
+  vo.goal = v2(5, 0);
+  EXPECT_FALSE(verify_plan(fast, free_map(), vo).ok);
+  Trajectory shortp({line(-5, 3, 8)});
+  EXPECT_FALSE(verify_plan(shortp, free_map(), vo).ok);
+  EXPECT_FALSE(verify_plan(Trajectory{}, free_map(), vo).ok);
+  vo.robot_radius = -1;
+  EXPECT_THROW(verify_plan(ok, raw, vo), InvalidArgument);
+}
