@@ -361,9 +361,15 @@ BuildResult build_lattice_with_report(const BuildConfig& cfg, const BuildProgres
     report(BuildStatus::Phase::edges, c1, mv, disp.back());
   }
   rep.edge_solves = edge_solves.load();
-  for (std::size_t i = 0; i < mv; ++i) {
+  std::size_t total_edges = 0;
+  for (const auto& r : rows) total_edges += r.size();
+  lat.edges.reserve(total_edges);
+  if (cfg.store_polynomials) lat.segments.reserve(total_edges);
+  for (std::size_t i = 0; i < mv; ++i) {  // move row by row, freeing as we go (peak memory)
     lat.edges.insert(lat.edges.end(), rows[i].begin(), rows[i].end());
+    std::vector<StoredEdge>().swap(rows[i]);
     if (cfg.store_polynomials) lat.segments.insert(lat.segments.end(), row_segments[i].begin(), row_segments[i].end());
+    std::vector<PolySegment>().swap(row_segments[i]);
   }
   rep.edges = lat.edges.size();
 
