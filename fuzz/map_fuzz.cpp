@@ -4,6 +4,7 @@
 // Input layout: the YAML file, optionally followed by the separator line "#%IMAGE%" and the
 // bytes of the image file `map.pgm` next to it (seeds name it with `image: map.pgm`).
 // A map read as MPL YAML must write and read back to the same cells.
+#include <cmath>
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -30,6 +31,21 @@ void check_round_trip(const canopy::MapData& m) {
     canopy_fuzz::property_failed("MPL round trip", "grid differs");
 }
 
+/// Known limit, not a reader bug (docs/fuzzing.md): a world is rasterised at the resolution
+/// the caller asks for, and OccupancyGrid accepts up to 2^34 cells, so a few bytes of world
+/// bounds can ask for gigabytes. Worlds whose raster would exceed 2^24 cells skip load_map.
+bool world_too_large_to_rasterise(const std::string& text, double resolution) {
+  canopy::World w;
+  try {
+    w = canopy::parse_world(text, "probe");
+  } catch (const canopy::Error&) {
+    return false;
+  }
+  double cells = 1;
+  for (int k = 0; k < w.dim; ++k) cells *= std::ceil((w.upper[k] - w.lower[k]) / resolution);
+  return !(cells <= double(1 << 24));
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -43,8 +59,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   } else {
     canopy_fuzz::remove_scratch("map.pgm");
   }
+  constexpr double kWorldResolution = 0.5;
   try {
-    const canopy::MapData m = canopy::load_map(yaml_path, 0.5);
+    if (world_too_large_to_rasterise(std::string(yaml), kWorldResolution)) return 0;
+    const canopy::MapData m = canopy::load_map(yaml_path, kWorldResolution);
     if (m.grid.dim() != 2 && m.grid.dim() != 3) canopy_fuzz::property_failed("load_map", "grid of bad dimension");
     check_round_trip(m);
   } catch (const canopy::Error&) {
