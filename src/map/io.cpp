@@ -1,6 +1,8 @@
 #include "canopy/map/io.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
 #include <fstream>
@@ -145,6 +147,121 @@ MapData map_server_from_node(const YAML::Node& root, const std::string& file) {
   return m;
 }
 
+// ---------------------------------------------------------------------------------------------
+// Fast path for the common MPL layout ("- key: value" lines, flow lists): yaml-cpp needs about
+// half a second for the authors' 320k-cell maps. Anything unexpected returns nullopt and the
+// file goes through yaml-cpp, which also words the errors.
+
+struct Scanner {
+  const std::string& s;
+  std::size_t i = 0;
+  void skip_blank() {  // spaces, newlines, comments
+    while (i < s.size()) {
+      if (s[i] == '#') {
+        while (i < s.size() && s[i] != '\n') ++i;
+      } else if (s[i] == ' ' || s[i] == '\t' || s[i] == '\n' || s[i] == '\r') {
+        ++i;
+      } else {
+        break;
+      }
+    }
+  }
+  bool eat(char c) {
+    skip_blank();
+    if (i < s.size() && s[i] == c) return ++i, true;
+    return false;
+  }
+  bool number(double& v) {
+    skip_blank();
+    const char* b = s.c_str() + i;
+    char* e = nullptr;
+    if (i >= s.size() || !(std::isdigit(static_cast<unsigned char>(*b)) || *b == '-' || *b == '+' || *b == '.')) return false;
+    v = std::strtod(b, &e);
+    if (e == b) return false;
+    i += static_cast<std::size_t>(e - b);
+    return i >= s.size() || s[i] == ',' || s[i] == ']' || s[i] == ' ' || s[i] == '\n' || s[i] == '\r' || s[i] == '#';
+  }
+  bool list(std::vector<double>& out) {
+    if (!eat('[')) return false;
+    if (eat(']')) return true;
+    do {
+      double v;
+      if (!number(v)) return false;
+      out.push_back(v);
+    } while (eat(','));
+    return eat(']');
+  }
+};
+
+std::optional<MapData> fast_mpl(const std::string& text) {
+  Scanner sc{text};
+  std::map<std::string, std::vector<double>> f;
+  while (true) {
+    sc.skip_blank();
+    if (sc.i >= text.size()) break;
+    if (text[sc.i] != '-' || sc.i + 1 >= text.size() || text[sc.i + 1] != ' ') return std::nullopt;
+    sc.i += 2;
+    sc.skip_blank();
+    const std::size_t k0 = sc.i;
+    while (sc.i < text.size() && (std::isalnum(static_cast<unsigned char>(text[sc.i])) || text[sc.i] == '_')) ++sc.i;
+    const std::string key = text.substr(k0, sc.i - k0);
+    if (sc.i >= text.size() || text[sc.i] != ':') return std::nullopt;
+    ++sc.i;
+    if (f.count(key)) return std::nullopt;
+    std::vector<double>& v = f[key];
+    if (key == "resolution") {
+      double x;
+      if (!sc.number(x)) return std::nullopt;
+      v.push_back(x);
+    } else if (key == "start" || key == "goal" || key == "origin" || key == "dim" || key == "data") {
+      if (!sc.list(v)) return std::nullopt;
+    } else {
+      return std::nullopt;
+    }
+    // Rest of the line must be blank.
+    while (sc.i < text.size() && (text[sc.i] == ' ' || text[sc.i] == '\t' || text[sc.i] == '\r')) ++sc.i;
+    if (sc.i < text.size() && text[sc.i] != '\n' && text[sc.i] != '#') return std::nullopt;
+  }
+  for (const char* k : {"origin", "dim", "resolution", "data"})
+    if (!f.count(k)) return std::nullopt;
+  const auto& dim = f["dim"];
+  const int d = static_cast<int>(dim.size());
+  if ((d != 2 && d != 3) || f["origin"].size() != dim.size()) return std::nullopt;
+  CellIndex size{1, 1, 1};
+  std::size_t cells = 1;
+  for (int k = 0; k < d; ++k) {
+    if (!(dim[k] >= 1 && dim[k] <= 1e8) || dim[k] != std::floor(dim[k])) return std::nullopt;
+    size[k] = static_cast<int>(dim[k]);
+    cells *= static_cast<std::size_t>(size[k]);
+  }
+  const double res = f["resolution"][0];
+  if (!(res > 0) || !std::isfinite(res) || f["data"].size() != cells || cells > (std::size_t{1} << 32)) return std::nullopt;
+  VecX origin(d);
+  for (int k = 0; k < d; ++k) origin[k] = f["origin"][k];
+  if (!origin.allFinite()) return std::nullopt;
+  MapData m;
+  m.kind = "mpl";
+  for (const char* k : {"start", "goal"}) {
+    if (!f.count(k)) continue;
+    if (static_cast<int>(f[k].size()) != d) return std::nullopt;
+    VecX p(d);
+    for (int j = 0; j < d; ++j) p[j] = f[k][j];
+    if (!p.allFinite()) return std::nullopt;
+    (k[0] == 's' ? m.start : m.goal) = p;
+  }
+  m.grid = OccupancyGrid(d, origin, res, size, Cell::free);
+  auto& out = m.grid.cells();
+  const auto& data = f["data"];
+  for (std::size_t i = 0; i < cells; ++i) {
+    const double v = data[i];
+    if (v == 0) out[i] = static_cast<std::uint8_t>(Cell::free);
+    else if (v == 100) out[i] = static_cast<std::uint8_t>(Cell::occupied);
+    else if (v == -1) out[i] = static_cast<std::uint8_t>(Cell::unknown);
+    else return std::nullopt;
+  }
+  return m;
+}
+
 bool has_key(const YAML::Node& map, const char* key) {
   for (const auto& kv : map)
     if (kv.first.IsScalar() && kv.first.Scalar() == key) return true;
@@ -153,11 +270,20 @@ bool has_key(const YAML::Node& map, const char* key) {
 
 }  // namespace
 
-MapData read_mpl_yaml(const std::string& path) { return mpl_from_node(load_yaml_file(path), path); }
+MapData read_mpl_yaml(const std::string& path) {
+  if (auto m = fast_mpl(read_text(path))) return std::move(*m);
+  return mpl_from_node(load_yaml_file(path), path);
+}
 
 MapData read_map_server(const std::string& path) { return map_server_from_node(load_yaml_file(path), path); }
 
 MapData load_map(const std::string& path, double world_resolution) {
+  {
+    const std::string text = read_text(path);
+    const std::size_t first = text.find_first_not_of(" \t\r\n");
+    if (first != std::string::npos && text[first] == '-')
+      if (auto m = fast_mpl(text)) return std::move(*m);
+  }
   const YAML::Node root = load_yaml_file(path);
   if (root.IsSequence()) {
     for (const auto& item : root)

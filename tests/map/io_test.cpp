@@ -92,6 +92,28 @@ TEST(Mpl, RoundTrip2DAnd3D) {
   }
 }
 
+TEST(Mpl, FastPathAgreesWithYamlCpp) {
+  // A "---" document start sends the file through yaml-cpp instead of the fast scanner.
+  std::mt19937_64 rng(6);
+  const fs::path dir = temp_dir();
+  for (int trial = 0; trial < 10; ++trial) {
+    const OccupancyGrid g = random_grid(rng, trial % 2 ? 3 : 2);
+    const std::string fast = (dir / "fast.yaml").string(), slow = (dir / "slow.yaml").string();
+    write_mpl_yaml(g, fast, g.origin(), std::nullopt);
+    std::ifstream in(fast);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    write_file(slow, "---\n" + text);
+    const MapData a = load_map(fast), b = load_map(slow);
+    EXPECT_EQ(a.grid.cells(), b.grid.cells());
+    EXPECT_EQ(a.grid.origin(), b.grid.origin());
+    EXPECT_EQ(a.grid.size(), b.grid.size());
+    EXPECT_EQ(a.grid.resolution(), b.grid.resolution());
+    EXPECT_EQ(*a.start, *b.start);
+    EXPECT_FALSE(a.goal || b.goal);
+    EXPECT_EQ(read_mpl_yaml(slow).grid.cells(), g.cells());
+  }
+}
+
 TEST(MapServer, RoundTripPgm) {
   std::mt19937_64 rng(9);
   const fs::path dir = temp_dir();
