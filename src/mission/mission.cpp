@@ -92,9 +92,15 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   const VecX start_pos = start.pos();
 
   // Global path: at its own rate, or when the known map blocks it.
+  // It plans on the known map grown by the robot radius (unknown counted as free), so it
+  // does not route through gaps the robot cannot pass.
+  OccupancyGrid grown = known;
+  grown.policy().unknown_is_occupied = false;
+  grown.policy().outside_is_occupied = true;
+  grown = planning_map(grown, cfg_.robot_radius, cfg_.collision);
   if (!global_.found || now_ - last_global_ >= cfg_.global.replan_period - 1e-9 ||
-      global_planner_.blocked(known, global_)) {
-    global_ = global_planner_.plan(known, start_pos, goal_);
+      global_planner_.blocked(grown, global_)) {
+    global_ = global_planner_.plan(grown, start_pos, goal_);
     last_global_ = now_;
     rec.global_replanned = true;
   }

@@ -52,7 +52,7 @@ GridPath grid_search(const BinaryGrid& grid, const CellIndex& start, const CellI
 std::vector<CellIndex> expand_path(const std::vector<CellIndex>& points);
 
 struct GlobalPlannerOptions {
-  double resolution = 0.5;        ///< coarse cell size [m]
+  double resolution = 0.25;       ///< coarse cell size [m]
   GridSearch algorithm = GridSearch::jps;
   double replan_period = 1.0;     ///< [s]; also replanned at once when the path becomes blocked
   void validate() const;

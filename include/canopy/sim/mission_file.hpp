@@ -16,7 +16,7 @@
 ///   local_goal_margin: 1.5
 ///   local_goal_tolerance: 1.0
 ///   goal_tolerance: 1.0
-///   global: {resolution: 0.5, algorithm: jps, replan_period: 1.0}
+///   global: {resolution: 0.25, algorithm: jps, replan_period: 1.0}
 ///   sensor: {range: 10}
 ///   map_resolution: 0.1
 ///   max_time: 120

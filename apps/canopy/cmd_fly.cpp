@@ -1,0 +1,251 @@
+// `canopy fly`: a closed-loop mission through a forest with the adaptive planner (or a fixed
+// lattice member, or the input-sampling baseline), writing log.csv, trajectory.csv,
+// summary.json and figures into OUT_DIR.
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include "canopy/adaptive/adaptive_planner.hpp"
+#include "canopy/core/error.hpp"
+#include "canopy/lattice/io.hpp"
+#include "canopy/map/generators.hpp"
+#include "canopy/map/world.hpp"
+#include "canopy/search/input_sampling.hpp"
+#include "canopy/search/lattice_planner.hpp"
+#include "canopy/sim/lattice_cache.hpp"
+#include "canopy/sim/mission_file.hpp"
+#include "canopy/sim/simulator.hpp"
+#include "command.hpp"
+#include "plot.hpp"
+
+namespace canopy::cli {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct FlyArgs {
+  std::string world;
+  std::string mission;
+  std::string planner;
+  std::vector<std::string> lattices;
+  std::size_t vertices = 0;
+  std::uint64_t seed = 1;
+  double budget_ms = 0;
+  std::string timing;
+  std::string out;
+  bool no_plots = false;
+  bool quiet = false;
+};
+
+/// The data directory: $CANOPY_DATA_DIR, else the first ancestor of the executable (or of the
+/// working directory) holding data/missions/default.yaml.
+fs::path data_dir() {
+  if (const char* d = std::getenv("CANOPY_DATA_DIR"); d && *d) return d;
+  std::vector<fs::path> roots;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) roots.push_back(exe.parent_path());
+  roots.push_back(fs::current_path());
+  for (fs::path p : roots) {
+    for (int up = 0; up < 6 && !p.empty(); ++up) {
+      if (fs::exists(p / "data" / "missions" / "default.yaml")) return p / "data";
+      if (fs::exists(p / "share" / "canopy" / "data" / "missions" / "default.yaml")) return p / "share" / "canopy" / "data";
+      if (p == p.parent_path()) break;
+      p = p.parent_path();
+    }
+  }
+  throw Error("cannot find canopy's data directory (data/missions/default.yaml); set CANOPY_DATA_DIR");
+}
+
+/// The paper-like default world: 2D, 100 m x 20 m, sparse to dense along x (average corridor
+/// width 8.13 m -> 1.91 m in four strips), from `seed`.
+World default_forest(std::uint64_t seed) {
+  ForestConfig fc;
+  fc.dim = 2;
+  fc.lower = VecX::Zero(2);
+  fc.upper = VecX(2);
+  fc.upper << 100, 20;
+  fc.seed = seed;
+  fc.placement = Placement::poisson;
+  VecX s(2), g(2);
+  s << 2, 10;
+  g << 98, 10;
+  fc.start = s;
+  fc.goal = g;
+  fc.clear_radius = 2.0;
+  const double widths[4] = {8.13, 5.0, 3.0, 1.91};
+  for (int i = 0; i < 4; ++i)
+    fc.regions.push_back({i * 25.0, (i + 1) * 25.0, {DensitySpec::Kind::corridor_width, widths[i]}});
+  return generate_forest(fc);
+}
+
+Lattice load_lattice_any(const std::string& path, bool quiet) {
+  if (!fs::exists(path)) throw FormatError(path, "", "no such lattice file or build config");
+  const auto ext = fs::path(path).extension().string();
+  if (ext == ".yaml" || ext == ".yml") {
+    const std::string cache = default_lattice_cache_dir();
+    const std::string cached = cached_lattice_path(path, cache);
+    if (!fs::exists(cached) && !quiet)
+      std::fprintf(stderr, "canopy fly: building lattice %s once (cached in %s)...\n", path.c_str(), cache.c_str());
+    return load_or_build_lattice(path, cache);
+  }
+  return read_lattice(path);
+}
+
+json plot_data(const World& w, const SimResult& r, const std::string& figure) {
+  json j;
+  j["figure"] = figure;
+  j["lower"] = std::vector<double>(w.lower.data(), w.lower.data() + w.lower.size());
+  j["upper"] = std::vector<double>(w.upper.data(), w.upper.data() + w.upper.size());
+  json trees = json::array();
+  for (const auto& t : w.trees) trees.push_back({t.x, t.y, t.radius});
+  j["trees"] = trees;
+  json boxes = json::array();
+  for (const auto& b : w.boxes) boxes.push_back({b.lower[0], b.lower[1], b.upper[0], b.upper[1]});
+  j["boxes"] = boxes;
+  j["start"] = {r.start[0], r.start[1]};
+  j["goal"] = {r.goal[0], r.goal[1]};
+  j["outcome"] = to_string(r.outcome);
+  j["planner"] = r.planner;
+  json tx = json::array(), ty = json::array(), tt = json::array(), sp = json::array();
+  for (const auto& s : r.trajectory) {
+    if (s.t > r.mission_time + 1e-9) break;
+    tt.push_back(s.t);
+    tx.push_back(s.state(0, 0));
+    ty.push_back(s.state(0, 1));
+    sp.push_back(VecX(s.state.vel()).norm());
+  }
+  j["traj"] = {{"t", tt}, {"x", tx}, {"y", ty}, {"speed", sp}};
+  json lt = json::array(), pm = json::array(), bm = json::array(), dp = json::array(), dg = json::array(),
+       ok = json::array(), vm = json::array();
+  for (const auto& row : r.log) {
+    lt.push_back(row.record.time);
+    pm.push_back(row.record.planning_ms);
+    bm.push_back(row.record.budget_ms);
+    dp.push_back(std::isfinite(row.dispersion) ? json(row.dispersion) : json(nullptr));
+    dg.push_back(row.distance_to_goal);
+    ok.push_back(row.record.planned ? (row.record.committed ? 1 : 0) : -1);
+    vm.push_back(std::isfinite(row.record.vmax) ? json(row.record.vmax) : json(nullptr));
+  }
+  j["log"] = {{"time", lt}, {"planning_ms", pm}, {"budget_ms", bm}, {"dispersion", dp}, {"distance", dg},
+              {"committed", ok}, {"vmax", vm}};
+  return j;
+}
+
+void run_fly(const FlyArgs& a) {
+  if (a.out.empty()) throw InvalidArgument("fly: -o OUT_DIR is required");
+  // Mission file (the default one from the data directory when none is given).
+  const std::string mission_path = a.mission.empty() ? (data_dir() / "missions" / "default.yaml").string() : a.mission;
+  MissionFile mf = read_mission_file(mission_path);
+  if (!a.planner.empty()) mf.planner = a.planner;
+  if (mf.planner != "adaptive" && mf.planner != "lattice" && mf.planner != "input-sampling")
+    throw InvalidArgument(fmt::format("fly: --planner '{}': expected adaptive, lattice or input-sampling", mf.planner));
+  if (!a.lattices.empty()) mf.lattices = a.lattices;
+  if (a.vertices) mf.vertices = a.vertices;
+  if (a.budget_ms > 0) {
+    mf.sim.mission.budget_ms = a.budget_ms;
+    mf.sim.mission.replan_period = std::max(mf.sim.mission.replan_period, a.budget_ms / 1000.0);
+  }
+  if (!a.timing.empty()) mf.sim.mission.timing = parse_timing_mode(a.timing);
+  if (mf.lattices.empty()) throw FormatError(mission_path, "lattices", "no lattice given (--lattice or lattices:)");
+
+  World world = a.world.empty() ? default_forest(a.seed) : read_world(a.world);
+  if (!world.start || !world.goal) throw FormatError(a.world, "start", "the world needs a start and a goal to fly");
+
+  std::vector<Lattice> lattices;
+  for (const auto& p : mf.lattices) lattices.push_back(load_lattice_any(p, a.quiet));
+  for (std::size_t i = 0; i < lattices.size(); ++i)
+    if (lattices[i].params.dynamics.dim != world.dim)
+      throw FormatError(mf.lattices[i], "dim", fmt::format("lattice is {}D but the world is {}D",
+                                                           lattices[i].params.dynamics.dim, world.dim));
+
+  LatticePlannerOptions lopt;
+  lopt.lazy = mf.lazy;
+  std::unique_ptr<Planner> planner;
+  if (mf.planner == "adaptive") {
+    AdaptivePlannerOptions ao;
+    ao.params = mf.adaptive;
+    ao.lattice = lopt;
+    ao.ms_per_check = mf.sim.mission.timing == TimingMode::work ? mf.sim.mission.ms_per_check : 0.0;
+    std::vector<std::pair<std::string, const Lattice*>> fams;
+    for (std::size_t i = 0; i < lattices.size(); ++i) fams.emplace_back(fs::path(mf.lattices[i]).stem().string(), &lattices[i]);
+    planner = std::make_unique<AdaptivePlanner>(AdaptivePlanner::from_lattices(fams, ao));
+  } else if (mf.planner == "lattice") {
+    const Lattice& lat = lattices.front();
+    const std::size_t k = mf.vertices ? mf.vertices : lat.default_member();
+    if (k < 1 || k > lat.vertices.size())
+      throw InvalidArgument(fmt::format("fly: --vertices {}: the lattice has {} vertices", k, lat.vertices.size()));
+    planner = std::make_unique<LatticePlanner>(lat.graph(k), lopt);
+  } else {
+    const LatticeParams& p = lattices.front().params;
+    InputSamplingOptions io;
+    io.dim = p.dynamics.dim;
+    io.limits = p.dynamics.limits;
+    io.rho = p.rho;
+    io.control = p.dynamics.order == 3 ? ControlKind::jerk : ControlKind::acc;
+    io.u_max = mf.is_u_max;
+    io.levels = mf.is_levels;
+    io.dt = mf.is_dt;
+    planner = std::make_unique<InputSamplingPlanner>(io);
+  }
+
+  const SimResult r = simulate(world, *planner, mf.sim);
+
+  fs::create_directories(a.out);
+  const fs::path out(a.out);
+  write_log_csv(r, (out / "log.csv").string());
+  write_trajectory_csv(r, (out / "trajectory.csv").string());
+  {
+    json s = json::parse(summary_json(r));
+    s["world"] = a.world.empty() ? json(fmt::format("default forest, seed {}", a.seed)) : json(a.world);
+    s["mission"] = mission_path;
+    s["lattices"] = mf.lattices;
+    s["timing"] = to_string(mf.sim.mission.timing);
+    s["budget_ms"] = mf.sim.mission.budget_ms;
+    s["replan_period_s"] = mf.sim.mission.replan_period;
+    s["seed"] = a.seed;
+    std::ofstream(out / "summary.json") << s.dump(2) << '\n';
+  }
+  write_world(world, (out / "world.yaml").string());
+  if (!a.no_plots && world.dim == 2) {
+    make_figure("fly", plot_data(world, r, "top"), out / "top_view.png");
+    make_figure("fly", plot_data(world, r, "timing"), out / "planning_time.png");
+    make_figure("fly", plot_data(world, r, "distance"), out / "distance_to_goal.png");
+  }
+  if (!a.quiet)
+    std::printf("%s: %s in %.2f s, path %.1f m, mean %.2f m/s, max %.2f m/s, %llu replans, %llu timeouts, "
+                "%llu failures, %llu dispersion switches, %llu family switches -> %s\n",
+                r.planner.c_str(), to_string(r.outcome), r.mission_time, r.path_length, r.mean_speed, r.max_speed,
+                static_cast<unsigned long long>(r.replans), static_cast<unsigned long long>(r.timeouts),
+                static_cast<unsigned long long>(r.failures), static_cast<unsigned long long>(r.dispersion_switches),
+                static_cast<unsigned long long>(r.family_switches), a.out.c_str());
+  exit_code() = r.outcome == MissionOutcome::success ? kExitOk : kExitFailed;
+}
+
+const Registration reg("fly", [](CLI::App& app) {
+  auto args = std::make_shared<FlyArgs>();
+  auto* cmd = app.add_subcommand("fly", "fly a simulated mission through a forest (closed loop, range sensor, replanning)");
+  cmd->add_option("world", args->world, "canopy world file (default: a sparse-to-dense forest from --seed)");
+  cmd->add_option("--mission", args->mission, "mission file (default: data/missions/default.yaml)");
+  cmd->add_option("--planner", args->planner, "adaptive | lattice | input-sampling (default: the mission's)")
+      ->check(CLI::IsMember({"adaptive", "lattice", "input-sampling"}));
+  cmd->add_option("--lattice", args->lattices,
+                  "lattice file or build config (built once and cached); repeat for more families");
+  cmd->add_option("--vertices", args->vertices, "lattice planner: family member with this many vertices");
+  cmd->add_option("--seed", args->seed, "seed of the default forest");
+  cmd->add_option("--budget-ms", args->budget_ms, "planning budget per replan [ms]")->check(CLI::PositiveNumber);
+  cmd->add_option("--timing", args->timing, "work (deterministic: collision checks x cost per check) | wall")
+      ->check(CLI::IsMember({"work", "wall"}));
+  cmd->add_option("-o,--out", args->out, "output directory")->required();
+  cmd->add_flag("--no-plots", args->no_plots, "skip the PNG figures");
+  cmd->add_flag("-q,--quiet", args->quiet, "no summary line");
+  cmd->callback([args] { run_fly(*args); });
+});
+
+}  // namespace
+}  // namespace canopy::cli
