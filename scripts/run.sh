@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# The main job on a fresh machine: installs packages, builds the Release preset and runs a
-# demonstration. (Until the forest-flight simulator lands this solves and prints a boundary
-# value problem.)
+# The main job on a fresh machine: installs packages, builds the Release preset and flies the
+# default mission — the adaptive planner through a sparse-to-dense forest (average corridor
+# 8.13 m, then 1.91 m) in the closed-loop simulator. The lattice families are built on the
+# first run and cached. Output (log.csv, trajectory.csv, summary.json, figures) in out/fly/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 bash scripts/build.sh release
-exec build/release/apps/canopy/canopy bvp --from "0,0" --to "3,1,1,0" --vmax 5 --amax 3 --rho 10
+build/release/apps/canopy/canopy fly --planner adaptive -o out/fly "$@"
+echo "figures and logs: $(pwd)/out/fly"
