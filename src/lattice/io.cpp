@@ -75,7 +75,11 @@ class Reader {
   std::uint64_t u64(const char* field) {
     need(8, field);
     std::uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(d_[pos_ + i])) << (8 * i);
+    if constexpr (std::endian::native == std::endian::little) {
+      std::memcpy(&v, d_.data() + pos_, 8);
+    } else {
+      for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(d_[pos_ + i])) << (8 * i);
+    }
     pos_ += 8;
     return v;
   }
@@ -192,12 +196,15 @@ json header_of(const Lattice& L, bool polys) {
 }
 
 std::string read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw FormatError(path, "", "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw FormatError(path, "", "read error");
-  return ss.str();
+  const auto end = in.tellg();
+  if (end < 0) throw FormatError(path, "", "cannot determine the file size");
+  std::string data(static_cast<std::size_t>(end), '\0');
+  in.seekg(0);
+  in.read(data.data(), static_cast<std::streamsize>(data.size()));
+  if (static_cast<std::size_t>(in.gcount()) != data.size()) throw FormatError(path, "", "read error");
+  return data;
 }
 
 // ---- header field access with messages naming the field ----
