@@ -60,7 +60,7 @@ PlanFile parse_plan_json(const std::string& text, const std::string& file) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e400
     throw FormatError(file, "", fmt::format("not valid JSON: {}", e.what()));
   }
   if (!j.is_object()) throw FormatError(file, "", "the top level must be an object");
