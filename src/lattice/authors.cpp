@@ -124,7 +124,7 @@ Lattice import_authors_lattice_text(const std::string& text, const std::string& 
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, and out_of_range for numbers like 1e400
     cx.fail("", fmt::format("malformed JSON: {}", e.what()));
   }
   if (!j.is_object()) cx.fail("", "not a JSON object (the authors' lattice is an object of fields)");
