@@ -12,6 +12,14 @@ using namespace canopy;
 
 namespace {
 
+// Under AddressSanitizer (CI's sanitizer build) the seeded property tests run on a fifth of
+// the cases; the Release build runs all of them (>= 10^4 each).
+#if defined(__SANITIZE_ADDRESS__)
+constexpr int kReduce = 5;
+#else
+constexpr int kReduce = 1;
+#endif
+
 Dynamics make_dyn(int dim, int order, double vmax = kInf, double amax = kInf, double jmax = kInf) {
   Dynamics d;
   d.dim = dim;
@@ -143,7 +151,7 @@ TEST(Bvp, BoundaryConditionsAndEffortQuadrature) {
   for (int order : {2, 3})
     for (int dim : {2, 3}) {
       const BvpSolver solver(make_dyn(dim, order), BvpOptions{});
-      for (int i = 0; i < 2500; ++i) {
+      for (int i = 0; i < 2500 / kReduce; ++i) {
         const State a = random_state(rng, dim, order, 4, 5, 3), b = random_state(rng, dim, order, 4, 5, 3);
         const double T = uT(rng);
         const PolySegment seg = solver.segment(a, b, T);
@@ -163,7 +171,7 @@ TEST(Bvp, FixedDurationOptimumBeatsAdmissiblePerturbations) {
   std::uniform_real_distribution<double> uT(0.3, 4.0), ue(-1, 1);
   for (int order : {2, 3}) {
     const BvpSolver solver(make_dyn(3, order), BvpOptions{});
-    for (int i = 0; i < 10000; ++i) {
+    for (int i = 0; i < 10000 / kReduce; ++i) {
       const State a = random_state(rng, 3, order, 4, 5, 3), b = random_state(rng, 3, order, 4, 5, 3);
       const double T = uT(rng);
       const PolySegment seg = solver.segment(a, b, T);
@@ -190,7 +198,7 @@ TEST(Bvp, UnconstrainedOptimumIsStationaryAndBeatsDenseGrid) {
   std::mt19937_64 rng(4);
   for (int order : {2, 3}) {
     const BvpSolver solver(make_dyn(2, order), BvpOptions{10.0, 20.0});
-    for (int i = 0; i < 10000; ++i) {
+    for (int i = 0; i < 10000 / kReduce; ++i) {
       const State a = random_state(rng, 2, order, 4, 5, 3), b = random_state(rng, 2, order, 4, 5, 3);
       const BvpResult r = solver.solve_unconstrained(a, b);
       ASSERT_TRUE(r.ok());
@@ -225,6 +233,7 @@ ConstrainedStats check_constrained(const Dynamics& dyn, double rho, double Tmax,
   const BvpSolver solver(dyn, BvpOptions{rho, Tmax});
   std::mt19937_64 rng(seed);
   ConstrainedStats st;
+  cases /= kReduce;
   for (int i = 0; i < cases; ++i) {
     const State a = random_state(rng, dyn.dim, dyn.order, 2, vscale, ascale);
     const State b = random_state(rng, dyn.dim, dyn.order, 2, vscale, ascale);
@@ -274,26 +283,26 @@ TEST(Bvp, ConstrainedQuinticRealisticStates2D) {
   const auto st = check_constrained(make_dyn(2, 3, 5, 3), 10, 10, 10000, 11, 5, 3, 300);
   std::printf("[bvp] q=3 2D realistic: %d solved, %d infeasible (%.1f%%), mean lower_bound/cost %.3f\n", st.solved,
               st.infeasible, 100.0 * st.infeasible / (st.solved + st.infeasible), st.lb_ratio_sum / st.solved);
-  EXPECT_GT(st.solved, 1000);
+  EXPECT_GT(st.solved, 1000 / kReduce);
 }
 
 TEST(Bvp, ConstrainedQuinticRealisticStates3D) {
   const auto st = check_constrained(make_dyn(3, 3, 5, 3), 10, 10, 10000, 12, 5, 3, 300);
   std::printf("[bvp] q=3 3D realistic: %d solved, %d infeasible (%.1f%%), mean lower_bound/cost %.3f\n", st.solved,
               st.infeasible, 100.0 * st.infeasible / (st.solved + st.infeasible), st.lb_ratio_sum / st.solved);
-  EXPECT_GT(st.solved, 1000);
+  EXPECT_GT(st.solved, 1000 / kReduce);
 }
 
 TEST(Bvp, ConstrainedQuinticWithJerkLimit) {
   const auto st = check_constrained(make_dyn(2, 3, 3, 2, 4), 5, 10, 10000, 13, 3, 2, 300);
   std::printf("[bvp] q=3 2D jmax=4: %d solved, %d infeasible\n", st.solved, st.infeasible);
-  EXPECT_GT(st.solved, 1000);
+  EXPECT_GT(st.solved, 1000 / kReduce);
 }
 
 TEST(Bvp, ConstrainedCubic) {
   const auto st = check_constrained(make_dyn(3, 2, 3, 2), 10, 10, 10000, 14, 3, 2, 300);
   std::printf("[bvp] q=2 3D vmax=3 amax=2: %d solved, %d infeasible\n", st.solved, st.infeasible);
-  EXPECT_GT(st.solved, 1000);
+  EXPECT_GT(st.solved, 1000 / kReduce);
 }
 
 TEST(Bvp, FeasibleMatchesDenseSampling) {
@@ -302,7 +311,7 @@ TEST(Bvp, FeasibleMatchesDenseSampling) {
   const Dynamics dyn = make_dyn(3, 3, 5, 3, 10);
   const BvpSolver solver(dyn, BvpOptions{});
   int agree = 0;
-  for (int i = 0; i < 10000; ++i) {
+  for (int i = 0; i < 10000 / kReduce; ++i) {
     const State a = random_state(rng, 3, 3, 2, 5, 3), b = random_state(rng, 3, 3, 2, 5, 3);
     const double T = uT(rng);
     const double v = sampled_violation(solver.segment(a, b, T), dyn.limits, 3, 300);
@@ -315,7 +324,7 @@ TEST(Bvp, FeasibleMatchesDenseSampling) {
     }
     agree += (f == (v <= 0));
   }
-  EXPECT_GT(agree, 9900);
+  EXPECT_GT(agree, 9900 / kReduce);
 }
 
 TEST(Bvp, MovingAwayAtTheLimitIsInfeasible) {
