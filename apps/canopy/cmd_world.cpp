@@ -1,5 +1,6 @@
 // `canopy world generate | info | plot | convert`: worlds and maps (docs/formats.md, "canopy
 // world (YAML)" and "Maps read by canopy").
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fmt/format.h>
@@ -55,7 +56,7 @@ json map_info(const MapData& m, const std::string& path) {
          {"cells", g.num_cells()},
          {"occupied_fraction", g.occupied_fraction()},
          {"unknown_fraction", g.unknown_fraction()},
-         {"free_fraction", 1 - g.occupied_fraction() - g.unknown_fraction()}};
+         {"free_fraction", std::max(0.0, 1 - g.occupied_fraction() - g.unknown_fraction())}};
   j["start"] = m.start ? vec_json(*m.start) : json(nullptr);
   j["goal"] = m.goal ? vec_json(*m.goal) : json(nullptr);
   if (m.start) j["start_blocked"] = g.blocked(*m.start);
@@ -86,7 +87,7 @@ void print_info(const MapData& m, const std::string& path) {
   }
   std::printf("  grid: %s cells at %.6g m, extent %s m\n", cells.c_str(), g.resolution(), extent.c_str());
   std::printf("  occupied %.4f, unknown %.4f, free %.4f\n", g.occupied_fraction(), g.unknown_fraction(),
-              1 - g.occupied_fraction() - g.unknown_fraction());
+              std::max(0.0, 1 - g.occupied_fraction() - g.unknown_fraction()));
   const auto pos = [](const VecX& p) {
     std::string s = "(";
     for (int i = 0; i < p.size(); ++i) s += fmt::format("{}{:.6g}", i ? ", " : "", p[i]);
