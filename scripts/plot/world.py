@@ -68,7 +68,7 @@ def main(data_path, out_path):
         sub += " (projection along z)"
     if "inflate_radius" in d:
         sub += ", inflated by %g m (red)" % d["inflate_radius"]
-    ax.set_title("%s\n%s" % (d["title"], sub), fontsize=10, pad=22 if d.get("regions") else 6)
+    ax.set_title("%s\n%s" % (d["title"], sub), fontsize=10, pad=30 if d.get("regions") else 6)
     if d.get("start") or d.get("goal"):
         ax.legend(loc="lower right", fontsize=8, framealpha=0.8)
     fig.tight_layout()
