@@ -49,7 +49,7 @@ TEST(RangeSensor, RevealsOnlyWhatIsInLineOfSight) {
   EXPECT_EQ(known.at(known.cell_of(v2(11.5, 10))), Cell::free);
   EXPECT_EQ(known.at(known.cell_of(v2(10, 18))), Cell::free);
   EXPECT_EQ(known.at(known.cell_of(v2(10, 0.5))), Cell::free);  // 9.5 m: within range
-  EXPECT_EQ(known.at(known.cell_of(v2(10, 19.5))), Cell::unknown);  // beyond range
+  EXPECT_EQ(known.at(known.cell_of(v2(17.6, 17.6))), Cell::unknown);  // 10.7 m: beyond range
   // A second update from the same place changes nothing.
   EXPECT_EQ(sensor.update(truth, known, p), 0u);
 }
@@ -63,13 +63,13 @@ SimConfig fast_config() {
 TEST(Simulator, EmptyWorldReachesTheGoal) {
   World w;
   w.lower = v2(0, 0);
-  w.upper = v2(40, 16);
-  w.start = v2(2, 8);
-  w.goal = v2(37, 8);
+  w.upper = v2(26, 12);
+  w.start = v2(2, 6);
+  w.goal = v2(24, 6);
   LatticePlanner planner(test_lattice().graph(32));
   const SimResult r = simulate(w, planner, fast_config());
   EXPECT_EQ(r.outcome, MissionOutcome::success) << r.message;
-  EXPECT_GT(r.path_length, 33.0);
+  EXPECT_GT(r.path_length, 21.0);
   EXPECT_LE(r.max_speed, std::sqrt(2.0) * 3.0 + 1e-6);
   EXPECT_GT(r.mean_speed, 0.5);
   EXPECT_FALSE(r.log.empty());
@@ -79,11 +79,11 @@ TEST(Simulator, EmptyWorldReachesTheGoal) {
 TEST(Simulator, AdaptivePlannerFliesAForestDeterministically) {
   ForestConfig fc;
   fc.lower = v2(0, 0);
-  fc.upper = v2(50, 20);
+  fc.upper = v2(32, 16);
   fc.seed = 3;
-  fc.start = v2(2, 10);
-  fc.goal = v2(47, 10);
-  fc.regions = {{0, 25, {DensitySpec::Kind::corridor_width, 6.0}}, {25, 50, {DensitySpec::Kind::corridor_width, 3.0}}};
+  fc.start = v2(2, 8);
+  fc.goal = v2(30, 8);
+  fc.regions = {{0, 16, {DensitySpec::Kind::corridor_width, 6.0}}, {16, 32, {DensitySpec::Kind::corridor_width, 3.0}}};
   const World w = generate_forest(fc);
   SimConfig cfg = fast_config();
   AdaptivePlannerOptions ao;

@@ -1,0 +1,55 @@
+// 50 seeded forests of mixed density, flown closed-loop with the adaptive planner on the
+// small test lattice (work timing): no mission may ever collide with the true world.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include "canopy/adaptive/adaptive_planner.hpp"
+#include "canopy/map/generators.hpp"
+#include "canopy/sim/lattice_cache.hpp"
+#include "canopy/sim/simulator.hpp"
+
+namespace canopy {
+namespace {
+
+VecX v2(double x, double y) {
+  VecX v(2);
+  v << x, y;
+  return v;
+}
+
+TEST(ForestMissions, FiftySeededForestsNeverCollide) {
+  const Lattice lat =
+      load_or_build_lattice(CANOPY_SOURCE_DIR "/data/lattices/test2d.yaml", CANOPY_BINARY_DIR "/lattice-cache");
+  int success = 0;
+  for (int seed = 1; seed <= 50; ++seed) {
+    ForestConfig fc;
+    fc.lower = v2(0, 0);
+    fc.upper = v2(40, 16);
+    fc.seed = static_cast<std::uint64_t>(seed);
+    fc.start = v2(2, 8);
+    fc.goal = v2(38, 8);
+    // Mixed density: corridor widths from 8 m down to 1.9 m, a different mix per seed.
+    const double widths[5] = {8.0, 5.0, 3.5, 2.5, 1.9};
+    fc.regions = {{0, 20, {DensitySpec::Kind::corridor_width, widths[seed % 5]}},
+                  {20, 40, {DensitySpec::Kind::corridor_width, widths[(seed / 5) % 5]}}};
+    const World w = generate_forest(fc);
+    SimConfig cfg;
+    cfg.max_time = 60;
+    cfg.stuck_time = 15;
+    AdaptivePlannerOptions ao;
+    ao.ms_per_check = cfg.mission.ms_per_check;
+    AdaptivePlanner planner = AdaptivePlanner::from_lattices({{"test2d", &lat}}, ao);
+    const SimResult r = simulate(w, planner, cfg);
+    EXPECT_NE(r.outcome, MissionOutcome::collision) << "seed " << seed << ": " << r.message;
+    EXPECT_GE(r.min_clearance, 0.0) << "seed " << seed;
+    success += r.outcome == MissionOutcome::success;
+    std::printf("seed %2d: %-9s %6.2f s, %5.1f m, min clearance %.3f m, %llu fallbacks\n", seed, to_string(r.outcome),
+                r.mission_time, r.path_length, r.min_clearance, static_cast<unsigned long long>(r.fallbacks));
+  }
+  std::printf("%d of 50 missions reached the goal\n", success);
+  EXPECT_GE(success, 25);
+}
+
+}  // namespace
+}  // namespace canopy
