@@ -68,7 +68,7 @@ struct PlanOpts {
   double dispersion = 0;
   double goal_tol = 1.0, robot_radius = 0.3, budget_ms = 1000, epsilon = 1.0;
   std::uint64_t work_budget = 0;
-  bool lazy = false;
+  bool eager = false;
   // baseline
   std::string control = "jerk";
   double u_max = 2.0, dt = 1.0;
@@ -105,7 +105,7 @@ int run_plan(const PlanOpts& o) {
       k = *kk;
     }
     LatticePlannerOptions po;
-    po.lazy = o.lazy;
+    po.lazy = !o.eager;
     po.epsilon = o.epsilon;
     po.heuristic = parse_heuristic_kind(o.heuristic);
     po.record_visited = !o.figure.empty();
@@ -183,7 +183,7 @@ int run_plan(const PlanOpts& o) {
   j["budget_ms"] = o.budget_ms;
   j["work_budget"] = o.work_budget ? json(o.work_budget) : json(nullptr);
   j["options"] = extra;
-  j["options"]["lazy"] = o.lazy;
+  j["options"]["lazy"] = o.planner == "lattice" && !o.eager;
   j["options"]["heuristic"] = o.heuristic;
   if (res.status == PlanStatus::invalid_request) throw InvalidArgument("invalid request: " + res.message);
   {
@@ -293,7 +293,7 @@ const Registration reg_plan("plan", [](CLI::App& app) {
       ->capture_default_str();
   c->add_option("--epsilon", o->epsilon, "weighted A* inflation (>= 1)")->capture_default_str();
   c->add_option("--heuristic", o->heuristic, "distance | min_time")->capture_default_str();
-  c->add_flag("--lazy", o->lazy, "lazy collision checking (when a state is popped)");
+  c->add_flag("--eager", o->eager, "eager collision checking (every generated edge; default: lazy, when its end state is popped)");
   c->add_option("--control", o->control, "baseline inputs: acc | jerk")->capture_default_str();
   c->add_option("--u-max", o->u_max, "baseline: largest input per axis")->capture_default_str();
   c->add_option("--levels", o->levels, "baseline: n, 2n+1 input levels per axis")->capture_default_str();

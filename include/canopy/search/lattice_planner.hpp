@@ -20,8 +20,9 @@ struct LatticePlannerOptions {
   double epsilon = 1.0;  ///< weighted A*: f = g + epsilon * h (>= 1; 1 is optimal)
   HeuristicKind heuristic = HeuristicKind::min_time;
   /// Lazy evaluation: an edge is collision-checked only when its end state is popped (a state
-  /// may then be queued through several parents); eager checks every generated edge.
-  bool lazy = false;
+  /// may then be queued through several parents); eager checks every generated edge. Lazy is
+  /// the default: same plans, 6-30x fewer point queries on the forest map (docs/results.md).
+  bool lazy = true;
   CollisionOptions collision;
   /// A moving start connects to every vertex (tile 0 and its neighbours) whose BVP cost is
   /// <= start_cost_factor * dispersion; when none is feasible the bound is multiplied by 4 once.
