@@ -135,7 +135,10 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     req.start = start;
     req.goal.position = rec.local_goal;
     req.goal.tolerance = cfg_.local_goal_tolerance;
-    if (rec.local_goal_is_mission_goal) req.goal.exact_final = State::at_rest(goal_, order_);
+    // The mission goal is a ball (success = within goal_tolerance): plan into that ball,
+    // with no exact final state — demanding an exact rest state at the goal makes the search
+    // fail whenever no BVP from the ball to that state is free.
+    if (rec.local_goal_is_mission_goal) req.goal.tolerance = cfg_.goal_tolerance;
     if (cfg_.timing == TimingMode::work) {
       req.budget.collision_checks = static_cast<std::uint64_t>(std::floor(rec.budget_ms / cfg_.ms_per_check));
     } else {
