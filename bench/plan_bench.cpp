@@ -94,7 +94,7 @@ void run(benchmark::State& st, Planner& planner, const Problem& pb) {
   PlanResult res;
   for (auto _ : st) {
     res = planner.plan(r);
-    benchmark::DoNotOptimize(res.cost);
+    benchmark::DoNotOptimize(&res);
   }
   st.counters["solved"] = res.solved() ? 1 : 0;
   st.counters["expansions"] = static_cast<double>(res.stats.expansions);
