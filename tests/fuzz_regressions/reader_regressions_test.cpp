@@ -18,6 +18,7 @@
 #include "canopy/lattice/io.hpp"
 #include "canopy/map/io.hpp"
 #include "canopy/map/world.hpp"
+#include "canopy/search/plan_io.hpp"
 
 namespace {
 
@@ -95,6 +96,20 @@ TEST(FuzzRegressions, AuthorsJsonPolynomialWithNonFiniteCost) {
     EXPECT_EQ(field, "edges[2].polys");
   }
   EXPECT_THROW((void)canopy::read_lattice(input_path("authors_nan_cost.json")), canopy::FormatError);
+}
+
+// authors_json_fuzz: a number too large for a double (2e23589158914011240112222222). nlohmann
+// throws json::out_of_range, not json::parse_error, which the importer did not catch: the
+// exception escaped the reader (std::terminate in the fuzzer, a crash in `canopy`). The same
+// pattern was fixed in parse_plan_json (PLAN.json).
+TEST(FuzzRegressions, JsonNumberOverflowIsAFormatError) {
+  const std::string found = read_input("authors_number_overflow.json");
+  EXPECT_THROW((void)canopy::import_authors_lattice_text(found, "overflow.json"), canopy::FormatError);
+  EXPECT_THROW((void)canopy::read_lattice(input_path("authors_number_overflow.json")), canopy::FormatError);
+  const std::string small = R"({"mp_type": "OptimizationMotionPrimitive", "num_dims": 1e400})";
+  const auto e = expect_format_error([&] { (void)canopy::import_authors_lattice_text(small, "small.json"); });
+  EXPECT_EQ(e.file(), "small.json");
+  EXPECT_THROW((void)canopy::parse_plan_json(R"({"status": "solved", "cost": 1e400})", "PLAN.json"), canopy::FormatError);
 }
 
 // image_fuzz: a 20-byte PGM header announcing 50000 x 40000 pixels; the reader allocated the
