@@ -165,7 +165,7 @@ void run_fly(const FlyArgs& a) {
                                                            lattices[i].params.dynamics.dim, world.dim));
 
   LatticePlannerOptions lopt;
-  lopt.lazy = mf.lazy;
+  if (mf.lazy >= 0) lopt.lazy = mf.lazy == 1;
   std::unique_ptr<Planner> planner;
   if (mf.planner == "adaptive") {
     AdaptivePlannerOptions ao;

@@ -150,7 +150,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   }
   if (auto n = root["lazy"]) {
     try {
-      m.lazy = n.as<bool>();
+      m.lazy = n.as<bool>() ? 1 : 0;
     } catch (const YAML::Exception&) {
       throw FormatError(source, "lazy", "expected true or false");
     }

@@ -24,7 +24,7 @@
 ///   adaptive: {window: 3, overrun_count: 2, failure_count: 2, easy_margin: 0.3, easy_block: 12,
 ///              memory: 12, speedup_streak: 10}
 ///   input_sampling: {u_max: 2, levels: 1, dt: 1.0}
-///   lazy: false                  # lazy collision checking in the lattice planners
+///   lazy: true                   # lazy collision checking in the lattice planners (default: theirs)
 ///
 /// Every key is optional (defaults as above); unknown keys are rejected.
 #include <string>
@@ -44,7 +44,7 @@ struct MissionFile {
   double is_u_max = 2.0;
   int is_levels = 1;
   double is_dt = 1.0;
-  bool lazy = false;
+  int lazy = -1;  ///< -1: the lattice planner's default; 0 eager; 1 lazy
   std::string source;
 };
 

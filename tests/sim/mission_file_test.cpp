@@ -1,0 +1,69 @@
+// Mission files: defaults, every field read, bad input rejected naming the field.
+#include <gtest/gtest.h>
+
+#include "canopy/core/error.hpp"
+#include "canopy/sim/mission_file.hpp"
+
+namespace canopy {
+namespace {
+
+TEST(MissionFile, DefaultsAndFields) {
+  const MissionFile d = parse_mission_file("", "m.yaml", "/base");
+  EXPECT_EQ(d.planner, "adaptive");
+  EXPECT_TRUE(d.lattices.empty());
+  EXPECT_EQ(d.lazy, -1);
+  const MissionFile m = parse_mission_file(R"(planner: lattice
+lattices: [a.yaml, /abs/b.lattice]
+vertices: 50
+replan_period: 0.5
+budget_ms: 200
+timing: wall
+robot_radius: 0.3
+window_size: [16, 12]
+global: {resolution: 0.5, algorithm: astar}
+sensor: {range: 8}
+adaptive: {window: 4, easy_margin: 0.2}
+lazy: true
+)",
+                                           "m.yaml", "/base");
+  EXPECT_EQ(m.planner, "lattice");
+  ASSERT_EQ(m.lattices.size(), 2u);
+  EXPECT_EQ(m.lattices[0], "/base/a.yaml");
+  EXPECT_EQ(m.lattices[1], "/abs/b.lattice");
+  EXPECT_EQ(m.vertices, 50u);
+  EXPECT_DOUBLE_EQ(m.sim.mission.replan_period, 0.5);
+  EXPECT_EQ(m.sim.mission.timing, TimingMode::wall);
+  EXPECT_DOUBLE_EQ(m.sim.mission.window_size[1], 12.0);
+  EXPECT_EQ(m.sim.mission.global.algorithm, GridSearch::astar);
+  EXPECT_DOUBLE_EQ(m.sim.sensor.range, 8.0);
+  EXPECT_EQ(m.adaptive.window, 4);
+  EXPECT_EQ(m.lazy, 1);
+}
+
+void expect_rejected(const std::string& yaml, const std::string& field) {
+  try {
+    parse_mission_file(yaml, "m.yaml", ".");
+    ADD_FAILURE() << "accepted: " << yaml;
+  } catch (const FormatError& e) {
+    EXPECT_EQ(e.file(), "m.yaml");
+    EXPECT_EQ(e.field(), field) << e.what();
+  }
+}
+
+TEST(MissionFile, RejectsBadInput) {
+  expect_rejected("planner: rrt\n", "planner");
+  expect_rejected("budget_ms: -1\n", "budget_ms");
+  expect_rejected("budget_ms: 500\n", "budget_ms");  // above the 0.25 s replan period
+  expect_rejected("timing: fast\n", "timing");
+  expect_rejected("speed: 3\n", "speed");
+  expect_rejected("global: {algorithm: bfs}\n", "global.algorithm");
+  expect_rejected("sensor: {range: zero}\n", "sensor.range");
+  expect_rejected("window_size: [1]\n", "window_size");
+  expect_rejected("adaptive: {window: 1, overrun_count: 2}\n", "adaptive");
+  expect_rejected("lattices: []\n", "lattices");
+  expect_rejected("[1, 2\n", "");
+  EXPECT_THROW(read_mission_file("/nonexistent/mission.yaml"), FormatError);
+}
+
+}  // namespace
+}  // namespace canopy
