@@ -91,6 +91,7 @@ void run(benchmark::State& st, Planner& planner, const Problem& pb) {
   r.start = pb.start;
   r.goal.position = pb.goal;
   r.goal.tolerance = 1.0;
+  r.budget.wall_ms = 10000;  // fine input grids can search for minutes; they report solved=0
   PlanResult res;
   for (auto _ : st) {
     res = planner.plan(r);
