@@ -1,0 +1,348 @@
+// Reduced forms of the `canopy bench` experiment suites: they run the canopy binary on few
+// maps / seeds with the small test lattice and check the structure of runs.csv and the
+// invariants of the results (success rates in [0, 1], costs and mission times only for
+// successful runs, monotone family ordering, determinism). The full runs are benchmarks.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kLattice = CANOPY_SOURCE_DIR "/data/lattices/test2d.yaml";
+
+struct CmdResult {
+  int code = -1;
+  std::string output;
+};
+
+CmdResult canopy(const std::string& args) {
+  const std::string cmd = std::string(CANOPY_EXE) + " " + args + " 2>&1";
+  CmdResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("canopy_bench_test_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(d);
+  return d;
+}
+
+/// A parsed CSV with quoted fields; row[i] maps column name -> value.
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::map<std::string, std::string>> rows;
+  std::vector<std::string> lines;  ///< raw data lines
+};
+
+std::vector<std::string> split_csv_line(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  bool quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
+      else if (c == '"') quoted = false;
+      else cur += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+Table read_csv(const fs::path& path) {
+  Table t;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return t;
+  t.columns = split_csv_line(line);
+  while (std::getline(in, line)) {
+    const auto v = split_csv_line(line);
+    EXPECT_EQ(v.size(), t.columns.size()) << path << ": " << line;
+    std::map<std::string, std::string> row;
+    for (std::size_t i = 0; i < v.size() && i < t.columns.size(); ++i) row[t.columns[i]] = v[i];
+    t.rows.push_back(row);
+    t.lines.push_back(line);
+  }
+  return t;
+}
+
+bool has_column(const Table& t, const std::string& c) {
+  return std::find(t.columns.begin(), t.columns.end(), c) != t.columns.end();
+}
+
+/// The columns every suite must write, with success strictly "true" / "false".
+void expect_common_structure(const Table& t) {
+  ASSERT_TRUE(has_column(t, "planner"));
+  ASSERT_TRUE(has_column(t, "seed"));
+  ASSERT_TRUE(has_column(t, "success"));
+  ASSERT_FALSE(t.rows.empty());
+  for (const auto& r : t.rows) {
+    EXPECT_TRUE(r.at("success") == "true" || r.at("success") == "false") << r.at("success");
+    EXPECT_FALSE(r.at("planner").empty());
+    EXPECT_FALSE(r.at("seed").empty());
+  }
+}
+
+/// Success rate per planner, each in [0, 1].
+std::map<std::string, double> success_rates(const Table& t) {
+  std::map<std::string, std::pair<int, int>> c;
+  for (const auto& r : t.rows) {
+    auto& [ok, n] = c[r.at("planner")];
+    ok += r.at("success") == "true";
+    ++n;
+  }
+  std::map<std::string, double> out;
+  for (const auto& [name, v] : c) {
+    out[name] = static_cast<double>(v.first) / v.second;
+    EXPECT_GE(out[name], 0.0);
+    EXPECT_LE(out[name], 1.0);
+  }
+  return out;
+}
+
+double number(const std::string& s) {
+  std::size_t pos = 0;
+  const double v = std::stod(s, &pos);
+  EXPECT_EQ(pos, s.size()) << s;
+  return v;
+}
+
+nlohmann::json read_json(const fs::path& p) {
+  std::ifstream in(p);
+  return nlohmann::json::parse(in);
+}
+
+bool python_has_matplotlib() {
+  static const bool ok = std::system("/usr/bin/python3 -c 'import matplotlib, numpy' > /dev/null 2>&1") == 0;
+  return ok;
+}
+
+std::string dispersion_args(const fs::path& dir, int maps) {
+  return "bench dispersion-sweep --quiet --lattice " + kLattice + " --maps " + std::to_string(maps) +
+         " --obstacles 12 --work-budget 3000000 -o " + dir.string();
+}
+
+TEST(BenchDispersionSweep, RunsCsvStructureAndInvariants) {
+  const fs::path dir = fresh_dir("disp");
+  const CmdResult r = canopy(dispersion_args(dir, 4) + " --no-figures");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Table t = read_csv(dir / "runs.csv");
+  expect_common_structure(t);
+  for (const char* c : {"vertices", "dispersion", "cost", "duration", "expansions", "collision_checks", "time_ms",
+                        "status", "verified"})
+    EXPECT_TRUE(has_column(t, c)) << c;
+  // 4 maps x the 4 members of test2d.yaml.
+  ASSERT_EQ(t.rows.size(), 16u);
+  std::map<int, double> dispersion_of;
+  std::map<std::string, std::set<std::string>> seeds_of;
+  int solved = 0;
+  for (const auto& row : t.rows) {
+    const int v = std::stoi(row.at("vertices"));
+    const double d = number(row.at("dispersion"));
+    if (dispersion_of.count(v)) {
+      EXPECT_DOUBLE_EQ(dispersion_of[v], d);
+    }
+    dispersion_of[v] = d;
+    seeds_of[row.at("planner")].insert(row.at("seed"));
+    const bool ok = row.at("success") == "true";
+    EXPECT_EQ(ok, row.at("status") == "solved");
+    if (ok) {
+      ++solved;
+      EXPECT_GT(number(row.at("cost")), 0.0);
+      EXPECT_GT(number(row.at("duration")), 0.0);
+      EXPECT_EQ(row.at("verified"), "true") << "an accepted plan failed the independent check";
+    } else {
+      // A failure is a failure, never a zero cost.
+      EXPECT_EQ(row.at("cost"), "");
+      EXPECT_EQ(row.at("duration"), "");
+    }
+    EXPECT_GT(number(row.at("collision_checks")), 0.0);
+  }
+  EXPECT_GT(solved, 0) << "nothing solved: the reduced sweep says nothing";
+  // Monotone family ordering: more vertices, strictly lower dispersion.
+  ASSERT_EQ(dispersion_of.size(), 4u);
+  double prev = INFINITY;
+  for (const auto& [v, d] : dispersion_of) {
+    EXPECT_LT(d, prev) << v << " vertices";
+    prev = d;
+  }
+  for (const auto& [name, seeds] : seeds_of) EXPECT_EQ(seeds.size(), 4u) << name;
+  success_rates(t);
+
+  const auto s = read_json(dir / "summary.json");
+  ASSERT_EQ(s["members"].size(), 4u);
+  for (const auto& m : s["members"]) {
+    EXPECT_GE(m["success_rate"].get<double>(), 0.0);
+    EXPECT_LE(m["success_rate"].get<double>(), 1.0);
+    // Cost statistics count only the successful runs.
+    EXPECT_EQ(m["cost"]["n"].get<double>(), std::round(m["success_rate"].get<double>() * 4));
+  }
+  EXPECT_TRUE(fs::exists(dir / "table.md"));
+  EXPECT_NE(r.output.find("dispersion"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+TEST(BenchDispersionSweep, DeterministicAcrossThreadCounts) {
+  const fs::path a = fresh_dir("det1"), b = fresh_dir("det2");
+  ASSERT_EQ(canopy(dispersion_args(a, 3) + " --no-figures --threads 1").code, 0);
+  ASSERT_EQ(canopy(dispersion_args(b, 3) + " --no-figures --threads 2").code, 0);
+  const Table ta = read_csv(a / "runs.csv"), tb = read_csv(b / "runs.csv");
+  ASSERT_EQ(ta.rows.size(), tb.rows.size());
+  for (std::size_t i = 0; i < ta.rows.size(); ++i) {
+    for (const auto& c : ta.columns) {
+      if (c == "time_ms") continue;  // wall time is a measure, not a result
+      EXPECT_EQ(ta.rows[i].at(c), tb.rows[i].at(c)) << "row " << i << " column " << c;
+    }
+  }
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(BenchDispersionSweep, MakesFigures) {
+  if (!python_has_matplotlib()) GTEST_SKIP() << "/usr/bin/python3 lacks matplotlib/numpy (scripts/setup.sh)";
+  const fs::path dir = fresh_dir("fig");
+  const CmdResult r = canopy(dispersion_args(dir, 2));
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const char* f : {"dispersion_sweep.png", "dispersion_sweep_map.png"}) {
+    std::ifstream in(dir / f, std::ios::binary);
+    char magic[8] = {};
+    in.read(magic, 8);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG") << f << "\n" << r.output;
+  }
+  fs::remove_all(dir);
+}
+
+TEST(BenchCommand, RejectsBadInput) {
+  const fs::path dir = fresh_dir("bad");
+  EXPECT_EQ(canopy("bench dispersion-sweep --quiet --lattice /nonexistent/x.yaml --maps 1 -o " + dir.string()).code, 2);
+  EXPECT_EQ(canopy("bench dispersion-sweep --quiet --lattice " + kLattice + " --maps -3 -o " + dir.string()).code, 2);
+  EXPECT_EQ(canopy("bench no-such-suite -o " + dir.string()).code, 2);
+  EXPECT_EQ(canopy("bench dispersion-sweep --maps 1").code, 2);  // -o is required
+  EXPECT_EQ(canopy("bench density-sweep --quiet --lattice " + kLattice + " --corridors 3 -2 --seeds 1 -o " + dir.string()).code,
+            2);
+  fs::remove_all(dir);
+}
+
+TEST(BenchForestMission, RunsCsvStructureAndInvariants) {
+  const fs::path dir = fresh_dir("forest");
+  const CmdResult r = canopy("bench forest-mission --quiet --no-figures --lattice " + kLattice +
+                       " --seeds 2 --length 24 --width 12 --max-time 40 -o " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Table t = read_csv(dir / "runs.csv");
+  expect_common_structure(t);
+  for (const char* c : {"outcome", "mission_time", "mean_speed", "timeouts", "replans", "final_distance"})
+    EXPECT_TRUE(has_column(t, c)) << c;
+  ASSERT_EQ(t.rows.size(), 4u);  // 2 forests x (adaptive, one baseline)
+  std::set<std::string> planners;
+  for (const auto& row : t.rows) {
+    planners.insert(row.at("planner"));
+    const bool ok = row.at("success") == "true";
+    EXPECT_EQ(ok, row.at("outcome") == "success");
+    EXPECT_NE(row.at("outcome"), "collision");
+    EXPECT_NE(row.at("outcome"), "error") << row.at("message");
+    if (ok) {
+      EXPECT_GT(number(row.at("mission_time")), 0.0);
+      EXPECT_LE(number(row.at("final_distance")), 1.0 + 1e-6);
+    } else {
+      EXPECT_EQ(row.at("mission_time"), "");
+    }
+    EXPECT_GE(number(row.at("replans")), 1.0);
+  }
+  EXPECT_EQ(planners, (std::set<std::string>{"adaptive", "input-sampling-3x3"}));
+  success_rates(t);
+  const auto s = read_json(dir / "summary.json");
+  ASSERT_EQ(s["planners"].size(), 2u);
+  for (const auto& p : s["planners"]) {
+    EXPECT_EQ(p["distance"]["median"].size(), s["time"].size());
+    // The distance to the goal starts at the start's distance.
+    EXPECT_NEAR(p["distance"]["median"][0].get<double>(), 20.0, 1e-6);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(BenchDensitySweep, RunsCsvStructureAndInvariants) {
+  const fs::path dir = fresh_dir("density");
+  const CmdResult r = canopy("bench density-sweep --quiet --no-figures --lattice " + kLattice +
+                       " --seeds 1 --corridors 8 3 --length 20 --max-time 30 -o " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Table t = read_csv(dir / "runs.csv");
+  expect_common_structure(t);
+  for (const char* c : {"corridor_target", "corridor_measured", "mean_speed", "mission_time", "outcome"})
+    EXPECT_TRUE(has_column(t, c)) << c;
+  // 2 densities x 1 seed x (adaptive + 4 members + 2 baselines).
+  ASSERT_EQ(t.rows.size(), 14u);
+  std::set<std::string> planners;
+  for (const auto& row : t.rows) {
+    planners.insert(row.at("planner"));
+    const bool ok = row.at("success") == "true";
+    EXPECT_NE(row.at("outcome"), "collision");
+    EXPECT_NE(row.at("outcome"), "error") << row.at("message");
+    if (!ok) {
+      EXPECT_EQ(row.at("mission_time"), "");
+    }
+    EXPECT_GE(number(row.at("mean_speed")), 0.0);
+    EXPECT_LE(number(row.at("mean_speed")), 3.0 * std::sqrt(2.0) + 1e-6);  // test2d: vmax 3 per axis
+  }
+  EXPECT_EQ(planners, (std::set<std::string>{"adaptive", "lattice-8", "lattice-16", "lattice-32", "lattice-64",
+                                              "input-sampling-3x3", "input-sampling-5x5"}));
+  success_rates(t);
+  const auto s = read_json(dir / "summary.json");
+  for (const auto& p : s["planners"]) {
+    ASSERT_EQ(p["success_rate"].size(), 2u);
+    for (const auto& v : p["success_rate"]) {
+      EXPECT_GE(v.get<double>(), 0.0);
+      EXPECT_LE(v.get<double>(), 1.0);
+    }
+  }
+  fs::remove_all(dir);
+}
+
+TEST(BenchSpeed, OneTableOfEveryBenchmark) {
+  const fs::path dir = fresh_dir("speed");
+  const CmdResult r = canopy("bench speed --quiet --no-figures --lattice " + kLattice + " --seeds 1 --small-config " + kLattice +
+                       " --reference-dir " CANOPY_REFERENCE_DIR " -o " + dir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Table t = read_csv(dir / "runs.csv");
+  expect_common_structure(t);
+  std::set<std::string> benches;
+  for (const auto& row : t.rows) {
+    benches.insert(row.at("planner"));
+    EXPECT_GE(number(row.at("value")), 0.0);
+  }
+  for (const char* b : {"bvp.solve", "lattice.build (1 thread)", "plan.lattice-8", "plan.lattice-64", "plan.input-sampling",
+                        "replan.step"})
+    EXPECT_TRUE(benches.count(b)) << b;
+  EXPECT_NE(r.output.find("bvp.solve"), std::string::npos);
+  fs::remove_all(dir);
+}
+
+}  // namespace
