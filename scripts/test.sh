@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite on a fresh machine: installs packages, builds the Release and the
 # sanitizer (ASan + UBSan) presets, runs every test in Release and all but the heavy ones
-# under the sanitizers. ctest prints a summary for each.
+# under the sanitizers (ctest prints a summary for each), then runs every libFuzzer target
+# briefly on its seed corpus (scripts/fuzz.sh; fails on any finding).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -9,3 +10,4 @@ bash scripts/build.sh release
 ctest --preset release
 bash scripts/build.sh asan
 ctest --preset asan
+bash scripts/fuzz.sh 5
