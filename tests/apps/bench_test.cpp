@@ -271,7 +271,9 @@ TEST(BenchForestMission, RunsCsvStructureAndInvariants) {
     EXPECT_NE(row.at("outcome"), "error") << row.at("message");
     if (ok) {
       EXPECT_GT(number(row.at("mission_time")), 0.0);
-      EXPECT_LE(number(row.at("final_distance")), 1.0 + 1e-6);
+      // Goal radius 1 m; final_distance is read from the flown trajectory sampled every
+      // 0.05 s, so it may lie up to one sample (<= 3 sqrt(2) m/s x 0.05 s) outside the ball.
+      EXPECT_LE(number(row.at("final_distance")), 1.0 + 0.05 * 3 * std::sqrt(2.0) + 1e-6);
     } else {
       EXPECT_EQ(row.at("mission_time"), "");
     }
