@@ -13,3 +13,5 @@ write_basic_package_version_file(${PROJECT_BINARY_DIR}/canopyConfigVersion.cmake
   VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${PROJECT_BINARY_DIR}/canopyConfig.cmake ${PROJECT_BINARY_DIR}/canopyConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/canopy)
+# Default configs (lattices, worlds, missions): `canopy fly` finds them in share/canopy/data.
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/data/ DESTINATION ${CMAKE_INSTALL_DATADIR}/canopy/data)
