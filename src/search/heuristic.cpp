@@ -125,4 +125,19 @@ std::optional<std::pair<PlanStatus, std::string>> check_request(const PlanReques
   return std::nullopt;
 }
 
+double elapsed_ms(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+}
+
+PlanResult& finish_result(PlanResult& r, PlanStatus s, std::string message, std::chrono::steady_clock::time_point t0) {
+  r.status = s;
+  r.message = std::move(message);
+  r.stats.time_ms = elapsed_ms(t0);
+  if (s != PlanStatus::solved) {
+    r.trajectory.clear();
+    r.cost = kInf;
+  }
+  return r;
+}
+
 }  // namespace canopy

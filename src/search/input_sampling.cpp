@@ -10,9 +10,6 @@ namespace {
 constexpr std::uint32_t kNone = KeyIndex::kNone;
 const SearchKey kGoalKey{~0ULL, ~0ULL, ~0ULL};
 
-double elapsed_ms(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 }  // namespace
 
 const char* to_string(ControlKind c) { return c == ControlKind::acc ? "acc" : "jerk"; }
@@ -131,16 +128,7 @@ PlanResult InputSamplingPlanner::plan(const PlanRequest& req) {
   PlanResult res;
   res.epsilon = opt_.epsilon;
   PlanStats& st = res.stats;
-  auto finish = [&](PlanStatus s, std::string msg) {
-    res.status = s;
-    res.message = std::move(msg);
-    st.time_ms = elapsed_ms(t0);
-    if (s != PlanStatus::solved) {
-      res.trajectory.clear();
-      res.cost = kInf;
-    }
-    return res;
-  };
+  auto finish = [&](PlanStatus s, std::string msg) { return finish_result(res, s, std::move(msg), t0); };
   visited_.clear();
   index_.clear();
   open_.clear();

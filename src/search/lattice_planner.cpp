@@ -15,9 +15,6 @@ constexpr std::uint32_t kIdMask = 0x3fffffffu;
 const SearchKey kGoalKey{~0ULL, ~0ULL, ~0ULL};
 const SearchKey kStartKey{~0ULL, ~0ULL, ~1ULL};
 
-double elapsed_ms(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-}
 }  // namespace
 
 void LatticePlannerOptions::validate() const {
@@ -101,16 +98,7 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
   PlanResult res;
   res.epsilon = opt_.epsilon;
   PlanStats& st = res.stats;
-  auto finish = [&](PlanStatus s, std::string msg) {
-    res.status = s;
-    res.message = std::move(msg);
-    st.time_ms = elapsed_ms(t0);
-    if (s != PlanStatus::solved) {
-      res.trajectory.clear();
-      res.cost = kInf;
-    }
-    return res;
-  };
+  auto finish = [&](PlanStatus s, std::string msg) { return finish_result(res, s, std::move(msg), t0); };
   visited_.clear();
   index_.clear();
   open_.clear();

@@ -1,6 +1,7 @@
 #pragma once
 /// @file Admissible heuristics, the goal-region test and the request checks shared by the
 /// lattice planner and the input-sampling baseline.
+#include <chrono>
 #include <optional>
 #include <string>
 
@@ -37,5 +38,12 @@ bool in_goal_region(const State& s, const GoalRegion& goal);
 /// a message, or nullopt when the request can be searched.
 std::optional<std::pair<PlanStatus, std::string>> check_request(const PlanRequest& r, const Dynamics& dyn,
                                                                  std::uint64_t& checks);
+
+/// Milliseconds since t0 (steady clock).
+double elapsed_ms(std::chrono::steady_clock::time_point t0);
+
+/// Ends a query: sets status, message and time; a result that is not solved carries no
+/// trajectory and an infinite cost (never an empty plan that looks like success).
+PlanResult& finish_result(PlanResult& r, PlanStatus s, std::string message, std::chrono::steady_clock::time_point t0);
 
 }  // namespace canopy
