@@ -8,3 +8,9 @@ foreach(src ${bench_sources})
     CANOPY_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/../shared/data/reference")
   canopy_warnings(${name})
 endforeach()
+
+# The full soak run of issue 8 (not a Google Benchmark: prints a summary table).
+add_executable(soak soak.cpp)
+target_link_libraries(soak PRIVATE canopy::canopy)
+target_include_directories(soak PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+canopy_warnings(soak)

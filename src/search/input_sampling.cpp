@@ -251,8 +251,11 @@ PlanResult InputSamplingPlanner::plan(const PlanRequest& req) {
     }
   }
   if (traj.empty()) {
+    // Start already in the goal region: a zero-length plan in the start state (all of its
+    // derivatives, so a moving start is not reported at rest).
     PolySegment hold(opt_.dim, dyn_.order, 0.0);
-    for (int i = 0; i < opt_.dim; ++i) hold.coeff(i, 0) = req.start(0, i);
+    for (int i = 0; i < opt_.dim; ++i)
+      for (int k = 0; k < dyn_.order; ++k) hold.coeff(i, k) = req.start(k, i) / (k == 2 ? 2.0 : 1.0);
     traj.append(hold);
   }
   res.trajectory = std::move(traj);

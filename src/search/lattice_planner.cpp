@@ -190,6 +190,8 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
     n.h = h_of(req.start);
     n.closed = true;
     nodes_.push_back(n);
+    // Connecting the start counts as its expansion, so it needs one from the budget too.
+    if (st.expansions >= req.budget.expansions) return finish(PlanStatus::budget_exhausted, "expansion budget exhausted");
     if (connect_start(start_rel, st) == 0)
       return finish(PlanStatus::no_path, "no online BVP connects the moving start to the lattice");
     ++st.expansions;
