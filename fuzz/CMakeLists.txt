@@ -32,3 +32,11 @@ endif()
 add_executable(canopy_make_lattice_seeds tools/make_lattice_seeds.cpp)
 target_link_libraries(canopy_make_lattice_seeds PRIVATE canopy::lattice)
 canopy_warnings(canopy_make_lattice_seeds)
+
+# Readers above the map module: PLAN.json (canopy::search) and mission files (canopy::sim).
+if(TARGET plan_json_fuzz)
+  target_link_libraries(plan_json_fuzz PRIVATE canopy::search)
+endif()
+if(TARGET mission_file_fuzz)
+  target_link_libraries(mission_file_fuzz PRIVATE canopy::sim)
+endif()

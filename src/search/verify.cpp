@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
+#include <vector>
 
 namespace canopy {
 
@@ -117,20 +118,43 @@ VerifyReport verify_plan(const Trajectory& plan, const OccupancyGrid& map, const
     }
   }
 
-  // Dense collision test of a disc of the robot radius against the raw grid.
+  // Dense collision test of a disc of the robot radius against the raw grid. The sample count
+  // of every segment is computed first, in double: a plan whose count is not finite or above
+  // kMaxSamples (4.2e6: 100 km of path at 0.1 m cells) is refused instead of being sampled
+  // for hours (or its count converted to an integer from infinity, undefined behaviour).
+  constexpr double kMaxSamples = 4194304.0;
   const double step = o.step_fraction * map.resolution();
   const double window = o.robot_radius + 2 * map.resolution();
+  std::vector<std::uint64_t> counts(plan.size(), 1);
+  double total = 0;
+  for (std::size_t s = 0; s < plan.size(); ++s) {
+    const auto& seg = plan[s];
+    const double T = seg.duration();
+    if (!(T > 0)) {
+      total += 1;
+      continue;
+    }
+    double v2 = 0;
+    for (int i = 0; i < d; ++i) {
+      const double m = seg.extrema(i, 1).max_abs();
+      v2 += m * m;
+    }
+    const double n = std::ceil(std::sqrt(v2) * T / step) + 1;
+    total += n;
+    if (!(total <= kMaxSamples)) {
+      fail(fmt::format("too many samples to verify: {:.3g} by the end of segment {} (at most {:.0f}; that segment: "
+                       "speed bound {:.3g} m/s over {:.3g} s at {:.3g} m spacing)",
+                       total, s, kMaxSamples, std::sqrt(v2), T, step));
+      return rep;
+    }
+    counts[s] = static_cast<std::uint64_t>(n);
+  }
   std::size_t reported = 0;
   VecX q(d);
   for (std::size_t s = 0; s < plan.size(); ++s) {
     const auto& seg = plan[s];
-    double v2 = 0;
-    for (int i = 0; i < d; ++i) {
-      const double m = seg.duration() > 0 ? seg.extrema(i, 1).max_abs() : 0.0;
-      v2 += m * m;
-    }
     const double T = seg.duration();
-    const std::uint64_t n = T > 0 ? static_cast<std::uint64_t>(std::ceil(std::sqrt(v2) * T / step)) + 1 : 1;
+    const std::uint64_t n = counts[s];
     for (std::uint64_t k = 0; k < n; ++k) {
       const double t = n == 1 ? 0.0 : T * static_cast<double>(k) / static_cast<double>(n - 1);
       for (int i = 0; i < d; ++i) q[i] = seg.eval(i, 0, t);

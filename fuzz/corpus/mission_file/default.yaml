@@ -1,0 +1,19 @@
+# The default mission of `canopy fly` (fields: include/canopy/sim/mission_file.hpp).
+description: "adaptive dispersion through a sparse-to-dense forest, deterministic work timing"
+planner: adaptive
+# Families (fastest first after sorting by vmax); YAML build configs are built once and cached.
+lattices: [../lattices/forest2d.yaml, ../lattices/forest2d_v3.yaml, ../lattices/forest2d_v2.yaml]
+replan_period: 0.25      # s; the plan computed in one period starts at its end
+budget_ms: 100           # per replan at the fastest speed (scaled by vmax_fast / vmax for slower families)
+timing: work             # planning time = collision checks x ms_per_check (bit-reproducible)
+ms_per_check: 1.0e-4     # stated cost of one collision point query [ms]
+robot_radius: 0.25
+window_size: [20, 20]
+local_goal_margin: 1.5
+local_goal_tolerance: 1.0
+goal_tolerance: 1.0
+global: {resolution: 0.25, algorithm: jps, replan_period: 1.0}
+sensor: {range: 10}
+map_resolution: 0.1
+max_time: 120
+stuck_time: 20

@@ -1,0 +1,35 @@
+// libFuzzer target: mission files (canopy::parse_mission_file). Anything malformed must be a
+// canopy::FormatError naming the file (no YAML exception escaping the reader), and an accepted
+// mission must pass the simulator's own validation (SimConfig::validate) for the dimension
+// of its window (both 2 and 3 when it has none), so that `canopy fly` never meets a value the
+// reader let through.
+#include <cstdint>
+#include <string>
+
+#include "canopy/sim/mission_file.hpp"
+#include "fuzz_util.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  canopy::MissionFile m;
+  try {
+    m = canopy::parse_mission_file(text, "fuzz.yaml", "/base");
+  } catch (const canopy::Error&) {
+    return 0;
+  }
+  const auto w = static_cast<int>(m.sim.mission.window_size.size());
+  for (int dim : {2, 3}) {
+    if (w != 0 && w != dim) continue;
+    try {
+      m.sim.validate(dim);
+    } catch (const canopy::Error& e) {
+      canopy_fuzz::property_failed("an accepted mission file does not validate", e.what());
+    }
+  }
+  if (m.planner != "adaptive" && m.planner != "lattice" && m.planner != "input-sampling")
+    canopy_fuzz::property_failed("accepted planner", m.planner);
+  if (m.is_levels < 1 || !(m.is_u_max > 0) || !(m.is_dt > 0)) canopy_fuzz::property_failed("input_sampling", "");
+  for (const auto& p : m.lattices)
+    if (p.empty()) canopy_fuzz::property_failed("empty lattice path", "");
+  return 0;
+}
