@@ -179,4 +179,53 @@ std::vector<double> clearance_map(const OccupancyGrid& grid) {
   return d;
 }
 
+ClearanceField::ClearanceField(const OccupancyGrid& grid)
+    : geometry_(grid.dim(), grid.origin(), grid.resolution(), CellIndex{1, 1, 1}), size_(grid.size()) {
+  outside_blocked_ = grid.policy().outside_is_occupied;
+  const std::size_t n = grid.num_cells();
+  std::vector<std::uint8_t> mark(n);
+  bool any = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    mark[i] = grid.blocked(grid.unlinear(i)) ? 1 : 0;
+    any = any || mark[i];
+  }
+  std::vector<double> g;
+  if (any) g = squared_gap(mark, size_);
+  const double res = grid.resolution();
+  r_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (mark[i]) {
+      r_[i] = -1.0f;
+      continue;
+    }
+    double cells = any ? std::sqrt(g[i]) : kInf;
+    if (outside_blocked_) {
+      const CellIndex c = grid.unlinear(i);
+      for (int k = 0; k < grid.dim(); ++k)
+        cells = std::min(cells, static_cast<double>(std::min(c[k], size_[k] - 1 - c[k])));
+    }
+    // Rounded down (float storage, then a relative margin) so R never overstates the gap.
+    const double r = std::isfinite(cells) ? cells * res * (1 - 1e-6) : 1e30;
+    float f = static_cast<float>(r);
+    if (static_cast<double>(f) > r) f = std::nextafter(f, 0.0f);
+    r_[i] = f;
+  }
+}
+
+bool ClearanceField::matches(const OccupancyGrid& grid) const {
+  return !r_.empty() && grid.dim() == geometry_.dim() && grid.resolution() == geometry_.resolution() &&
+         grid.size() == size_ && grid.origin() == geometry_.origin();
+}
+
+double ClearanceField::radius(const VecX& p) const {
+  if (r_.empty() || p.size() != geometry_.dim() || !p.allFinite()) return -1;
+  const CellIndex c = geometry_.cell_of(p);
+  for (int k = 0; k < geometry_.dim(); ++k)
+    if (c[k] < 0 || c[k] >= size_[k]) return outside_blocked_ ? -1.0 : 0.0;
+  const std::size_t idx = static_cast<std::size_t>(c[0]) + static_cast<std::size_t>(size_[0]) *
+                                                                 (static_cast<std::size_t>(c[1]) +
+                                                                  static_cast<std::size_t>(size_[1]) * c[2]);
+  return r_[idx];
+}
+
 }  // namespace canopy

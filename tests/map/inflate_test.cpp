@@ -182,5 +182,63 @@ TEST(Clearance, DistanceToNearestBlockedAndBorder) {
   EXPECT_DOUBLE_EQ(clearance_map(g)[g.linear({0, 0, 0})], 0.5 * std::sqrt(50.0));
 }
 
+
+// The field's radius at p against brute force: the stored radius never exceeds the true
+// distance from any point of p's cell to a blocked cell (or the outside), and is tight to
+// within one rounding of the box-to-box gap.
+TEST(ClearanceField, RadiusIsTheBoxGapToTheNearestBlockedCell) {
+  std::mt19937_64 rng(17);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int dim = trial % 3 == 2 ? 3 : 2;
+    OccupancyGrid g = random_grid(rng, dim, 0.08, 0.04);
+    g.policy().unknown_is_occupied = trial % 2 == 0;
+    g.policy().outside_is_occupied = trial % 4 != 3;
+    const ClearanceField f(g);
+    ASSERT_TRUE(f.matches(g));
+    const auto& size = g.size();
+    for (std::size_t i = 0; i < g.num_cells(); ++i) {
+      const CellIndex c = g.unlinear(i);
+      const double r = f.radius(g.cell_center(c));
+      if (g.blocked(c)) {
+        EXPECT_EQ(r, -1.0);
+        continue;
+      }
+      double best = kInf;
+      for (std::size_t j = 0; j < g.num_cells(); ++j)
+        if (g.blocked(g.unlinear(j))) best = std::min(best, cell_gap(c, g.unlinear(j), dim, g.resolution()));
+      if (g.policy().outside_is_occupied)
+        for (int k = 0; k < dim; ++k)
+          best = std::min(best, g.resolution() * std::min(c[k], size[k] - 1 - c[k]));
+      if (!std::isfinite(best)) {
+        EXPECT_GT(r, 1e20);
+        continue;
+      }
+      ASSERT_LE(r, best) << "trial " << trial << " cell " << i;
+      ASSERT_GE(r, best * (1 - 1e-5) - 1e-9) << "trial " << trial << " cell " << i;
+    }
+  }
+}
+
+TEST(ClearanceField, OutsideAndNonFinitePoints) {
+  OccupancyGrid g(2, VecX::Zero(2), 0.5, {10, 10, 1});
+  const ClearanceField f(g);
+  VecX out(2);
+  out << -0.1, 2.0;
+  EXPECT_EQ(f.radius(out), -1.0);
+  VecX nan(2);
+  nan << std::nan(""), 1.0;
+  EXPECT_EQ(f.radius(nan), -1.0);
+  VecX mid(2);
+  mid << 2.6, 2.6;  // cell (5, 5): 4 whole cells to the outside on each side
+  EXPECT_NEAR(f.radius(mid), 2.0, 1e-5);
+  g.policy().outside_is_occupied = false;
+  const ClearanceField open(g);
+  EXPECT_EQ(open.radius(out), 0.0);  // free, but nothing is guaranteed around it
+  EXPECT_GT(open.radius(mid), 1e20);  // no blocked cell anywhere
+  EXPECT_FALSE(ClearanceField().matches(g));
+  OccupancyGrid other(2, VecX::Zero(2), 0.25, {10, 10, 1});
+  EXPECT_FALSE(f.matches(other));
+}
+
 }  // namespace
 }  // namespace canopy

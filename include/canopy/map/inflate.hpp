@@ -37,4 +37,31 @@ std::vector<double> squared_distance_transform(const std::vector<std::uint8_t>& 
 /// cell under the grid's policy (the outside counts when outside_is_occupied), x-fastest.
 std::vector<double> clearance_map(const OccupancyGrid& grid);
 
+/// A snapshot of a grid's free space as guaranteed radii, for collision checking by sphere
+/// tracing. For a cell c that is not blocked (under the grid's policy) it stores
+///   R(c) = min over blocked cells b of gap(c, b)   (and, with outside_is_occupied, the gap to
+///          the outside of the map),
+/// rounded down, so that every point within distance R(c) of ANY point of c lies in a cell
+/// that is not blocked. Blocked cells store -1. Built in O(cells) (dilation + exact EDT). It
+/// describes the grid as it was when built: rebuild it after changing the grid.
+class ClearanceField {
+ public:
+  ClearanceField() = default;
+  explicit ClearanceField(const OccupancyGrid& grid);
+  /// -1 when p is blocked (or not finite, or outside a map whose outside is occupied); else
+  /// the guaranteed free radius [m] around p (0 next to a blocked cell, and for points
+  /// outside a map whose outside is free).
+  double radius(const VecX& p) const;
+  /// Whether this field was built from a grid of the same geometry as `grid` (dimension,
+  /// origin, resolution, size); it cannot tell whether the cells still agree.
+  bool matches(const OccupancyGrid& grid) const;
+  std::size_t num_cells() const { return r_.size(); }
+
+ private:
+  OccupancyGrid geometry_;  // origin and resolution only (a 1-cell grid)
+  CellIndex size_{0, 0, 1};
+  bool outside_blocked_ = true;
+  std::vector<float> r_;
+};
+
 }  // namespace canopy
