@@ -33,7 +33,41 @@ double speed_bound(const PolySegment& s) {
   return std::sqrt(sum);
 }
 
-CollisionChecker::CollisionChecker(CollisionOptions o) : opt_(o) { opt_.validate(); }
+CollisionChecker::CollisionChecker(CollisionOptions o, const ClearanceField* field) : opt_(o), field_(field) {
+  opt_.validate();
+}
+
+namespace {
+inline void eval_position(const PolySegment& seg, double t, const VecX& offset, VecX& p) {
+  const int nc = seg.num_coeffs();
+  for (int i = 0; i < seg.dim(); ++i) {
+    double v = seg.coeff(i, nc - 1);
+    for (int c = nc - 2; c >= 0; --c) v = v * t + seg.coeff(i, c);
+    p[i] = v + offset[i];
+  }
+}
+}  // namespace
+
+bool CollisionChecker::segment_free_traced(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset,
+                                           double speed, std::uint64_t& checks) const {
+  const double T = seg.duration();
+  VecX p(seg.dim());
+  // The end first (most often blocked when an edge runs into an obstacle).
+  eval_position(seg, T, offset, p);
+  ++checks;
+  if (field_->radius(p) < 0) return false;
+  if (!(T > 0) || !(speed > 0)) return true;
+  const double step_t = collision_step(map.resolution(), opt_) / speed;
+  double t = 0;
+  while (true) {
+    eval_position(seg, t, offset, p);
+    ++checks;
+    const double r = field_->radius(p);
+    if (r < 0) return false;
+    t += std::max(r / speed, step_t);
+    if (t >= T) return true;  // the end is already known to be free
+  }
+}
 
 std::uint64_t CollisionChecker::samples(const OccupancyGrid& map, const PolySegment& seg, double speed) const {
   const double step = collision_step(map.resolution(), opt_);
@@ -44,6 +78,7 @@ std::uint64_t CollisionChecker::samples(const OccupancyGrid& map, const PolySegm
 
 bool CollisionChecker::segment_free(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset,
                                     double speed, std::uint64_t& checks) const {
+  if (field_ != nullptr) return segment_free_traced(map, seg, offset, speed, checks);
   const std::uint64_t n = samples(map, seg, speed);
   const double T = seg.duration();
   const int d = seg.dim();

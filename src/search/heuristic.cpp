@@ -85,6 +85,8 @@ std::optional<std::pair<PlanStatus, std::string>> check_request(const PlanReques
   if (map.dim() != dyn.dim)
     return R{PlanStatus::invalid_request,
              fmt::format("the map is {}D but the planner's dynamics are {}D", map.dim(), dyn.dim)};
+  if (r.clearance != nullptr && !r.clearance->matches(map))
+    return R{PlanStatus::invalid_request, "the clearance field was not built from a map of this geometry"};
   if (!(r.budget.wall_ms >= 0)) return R{PlanStatus::invalid_request, "the wall-clock budget is negative or NaN"};
   const State& s = r.start;
   if (s.dim() != dyn.dim || s.order() != dyn.order)

@@ -137,11 +137,13 @@ PlanResult InputSamplingPlanner::plan(const PlanRequest& req) {
 
   if (auto bad = check_request(req, dyn_, st.collision_checks)) return finish(bad->first, bad->second);
   const OccupancyGrid& map = *req.map;
-  const CollisionChecker checker(opt_.collision);
+  const CollisionChecker checker(opt_.collision, req.clearance);
   const GoalRegion& goal = req.goal;
   const double eps = opt_.epsilon;
   auto h_of = [&](const State& s) { return heuristic_cost(opt_.heuristic, s, goal, dyn_.limits, opt_.rho); };
-  auto over_checks = [&] { return st.collision_checks > req.budget.collision_checks; };
+  auto over_checks = [&] {
+    return work_units(st, req.budget.work_cost) > static_cast<double>(req.budget.collision_checks);
+  };
   const VecX zero = VecX::Zero(opt_.dim);
 
   {
@@ -182,7 +184,7 @@ PlanResult InputSamplingPlanner::plan(const PlanRequest& req) {
       const BvpResult br = solver_.solve(s, *goal.exact_final, fs);
       if (br.ok()) {
         const bool free = checker.segment_free(map, fs, zero, speed_bound(fs) * (1 + 1e-6) + 1e-9, st.collision_checks);
-        if (over_checks()) return finish(PlanStatus::budget_exhausted, "collision-check budget exhausted");
+        if (over_checks()) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
         if (free) {
           bool ins = false;
           const auto gi = index_.insert(kGoalKey, static_cast<std::uint32_t>(nodes_.size()), ins);
@@ -220,7 +222,7 @@ PlanResult InputSamplingPlanner::plan(const PlanRequest& req) {
       const double g2 = gs + input_cost_[k];
       if (g2 >= nodes_[idx].g) continue;
       const bool free = checker.segment_free(map, seg, zero, speed, st.collision_checks);
-      if (over_checks()) return finish(PlanStatus::budget_exhausted, "collision-check budget exhausted");
+      if (over_checks()) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
       if (!free) continue;
       Node& m = nodes_[idx];
       // A de-duplicated state keeps the exact state of the primitive that reached it best, so

@@ -31,6 +31,7 @@ LatticePlanner::LatticePlanner(LatticeGraphPtr graph, LatticePlannerOptions opti
   if (!graph_) throw InvalidArgument("LatticePlanner: null graph");
   if (graph_->num_vertices() == 0) throw InvalidArgument("LatticePlanner: the graph has no vertex");
   opt_.validate();
+  start_bound_.emplace(graph_->params());
   edge_speed_.resize(graph_->num_edges());
   tbb::parallel_for(std::size_t{0}, graph_->num_edges(), [&](std::size_t e) {
     // round up so the float never under-estimates the bound
@@ -66,7 +67,9 @@ std::size_t LatticePlanner::connect_start(const State& start_rel, PlanStats& sta
           const VecX off = g.tile_origin(tile);
           for (std::uint32_t j = 0; j < g.num_vertices(); ++j) {
             const State to = g.vertex(j).translated(off);
-            if (solver_.lower_bound(start_rel, to) <= bound) start_candidates_.emplace_back(j, tile);
+            if (solver_.lower_bound(start_rel, to) <= bound &&
+                !start_bound_->at_least(start_rel, to, bound * (1 + 1e-9) + 1e-12))
+              start_candidates_.emplace_back(j, tile);
           }
         }
     start_edges_.assign(start_candidates_.size(), StartEdge{});
@@ -109,7 +112,7 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
 
   if (auto bad = check_request(req, dynamics(), st.collision_checks)) return finish(bad->first, bad->second);
   const OccupancyGrid& map = *req.map;
-  const CollisionChecker checker(opt_.collision);
+  const CollisionChecker checker(opt_.collision, req.clearance);
   const LatticeGraph& g = *graph_;
   const GoalRegion& goal = req.goal;
   const Limits& lim = dynamics().limits;
@@ -120,7 +123,9 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
   const State start_rel = req.start.translated(neg_anchor);
 
   auto h_of = [&](const State& s) { return heuristic_cost(opt_.heuristic, s, goal, lim, rho); };
-  auto over_checks = [&] { return st.collision_checks > req.budget.collision_checks; };
+  auto over_checks = [&] {
+    return work_units(st, req.budget.work_cost) > static_cast<double>(req.budget.collision_checks);
+  };
 
   // Is the edge `eid` out of node `parent` free?
   auto edge_free = [&](std::uint32_t parent, std::uint32_t eid) {
@@ -194,13 +199,14 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
     if (st.expansions >= req.budget.expansions) return finish(PlanStatus::budget_exhausted, "expansion budget exhausted");
     if (connect_start(start_rel, st) == 0)
       return finish(PlanStatus::no_path, "no online BVP connects the moving start to the lattice");
+    if (over_checks()) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
     ++st.expansions;
     for (std::size_t i = 0; i < start_edges_.size(); ++i) {
       const StartEdge& se = start_edges_[i];
       if (!std::isfinite(se.cost)) continue;
       if (!relax(root, kStartBit | static_cast<std::uint32_t>(i), key_of(se.vertex, se.tile), se.vertex, se.tile,
                  se.cost))
-        return finish(PlanStatus::budget_exhausted, "collision-check budget exhausted");
+        return finish(PlanStatus::budget_exhausted, "work budget exhausted");
     }
   }
   std::uint32_t goal_node = kNone;
@@ -217,7 +223,7 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
     if (!opt_.lazy && e.g > nodes_[e.node].g) continue;  // stale entry
     if (opt_.lazy && e.parent != kNone) {
       const bool free = edge_free(e.parent, e.edge);
-      if (over_checks()) return finish(PlanStatus::budget_exhausted, "collision-check budget exhausted");
+      if (over_checks()) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
       if (!free) continue;
       Node& n = nodes_[e.node];
       n.g = e.g;
@@ -248,7 +254,7 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
         const bool ok = relax(ni, fid, kGoalKey, kNone, {0, 0, 0}, br.cost);
         opt_.lazy = lazy;
         goal_node = index_.find(kGoalKey);
-        if (!ok) return finish(PlanStatus::budget_exhausted, "collision-check budget exhausted");
+        if (!ok) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
       }
     }
     const auto edges = g.out_edges(n.vertex);
@@ -257,7 +263,7 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
       const std::array<int, 3> tile{n.tile[0] + le.tile[0], n.tile[1] + le.tile[1], n.tile[2] + le.tile[2]};
       const auto eid = static_cast<std::uint32_t>(g.edge_index(n.vertex, k));
       if (!relax(ni, eid, key_of(le.to, tile), le.to, tile, le.cost))
-        return finish(PlanStatus::budget_exhausted, "collision-check budget exhausted");
+        return finish(PlanStatus::budget_exhausted, "work budget exhausted");
     }
   }
   if (goal_node == kNone || !nodes_[goal_node].closed)

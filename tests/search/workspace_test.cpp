@@ -116,3 +116,57 @@ TEST(Collision, PlanningMapIsConservativeForAnyPointOfASegment) {
   }
   EXPECT_GT(accepted, 10);
 }
+
+// Sphere tracing on the clearance field keeps the dense-sampling guarantee: every segment it
+// accepts keeps the robot's disc off every blocked raw cell at every instant (checked at 2000
+// instants against all cells). It also agrees with dense sampling on most segments and asks
+// far fewer point queries.
+TEST(CollisionChecker, SphereTracingIsConservativeAndCheaper) {
+  std::mt19937_64 rng(23);
+  OccupancyGrid raw(2, VecX::Zero(2), 0.1, {60, 60, 1});
+  std::uniform_int_distribution<int> c(0, 59);
+  for (int k = 0; k < 15; ++k) raw.set({c(rng), c(rng), 0}, Cell::occupied);
+  const double radius = 0.25;
+  const OccupancyGrid map = planning_map(raw, radius);
+  const ClearanceField field(map);
+  const CollisionChecker dense, traced(CollisionOptions{}, &field);
+  std::vector<CellIndex> occupied;
+  for (std::size_t idx = 0; idx < raw.num_cells(); ++idx)
+    if (raw.blocked(raw.unlinear(idx))) occupied.push_back(raw.unlinear(idx));
+  std::uniform_real_distribution<double> p(1.5, 4.5), coef(-1, 1);
+  int accepted = 0, agree = 0, trials = 0;
+  std::uint64_t dense_checks = 0, traced_checks = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    PolySegment s(2, 4, 1.0);
+    for (int i = 0; i < 2; ++i) {
+      s.coeff(i, 0) = p(rng);
+      s.coeff(i, 1) = coef(rng);
+      s.coeff(i, 2) = coef(rng);
+      s.coeff(i, 3) = coef(rng);
+    }
+    const double speed = speed_bound(s) * (1 + 1e-6) + 1e-9;
+    std::uint64_t cd = 0, ct = 0;
+    const bool free_dense = dense.segment_free(map, s, VecX::Zero(2), speed, cd);
+    const bool free_traced = traced.segment_free(map, s, VecX::Zero(2), speed, ct);
+    ++trials;
+    agree += free_dense == free_traced;
+    if (free_dense && free_traced) dense_checks += cd, traced_checks += ct;
+    if (!free_traced) continue;
+    ++accepted;
+    for (int k = 0; k <= 2000; ++k) {
+      const VecX q = s.eval(0, k / 2000.0);
+      for (const CellIndex& cc : occupied) {
+        double d2 = 0;
+        for (int i = 0; i < 2; ++i) {
+          const double b0 = cc[i] * 0.1, b1 = b0 + 0.1;
+          const double e = std::max({b0 - q[i], 0.0, q[i] - b1});
+          d2 += e * e;
+        }
+        ASSERT_GE(d2, radius * radius * (1 - 1e-9)) << "trial " << trial;
+      }
+    }
+  }
+  EXPECT_GT(accepted, 100);
+  EXPECT_GT(agree, trials * 9 / 10);
+  EXPECT_LT(traced_checks * 3, dense_checks) << traced_checks << " vs " << dense_checks;  // fewer queries
+}

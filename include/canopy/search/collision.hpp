@@ -16,6 +16,7 @@
 #include <cstdint>
 
 #include "canopy/core/polynomial.hpp"
+#include "canopy/map/inflate.hpp"
 #include "canopy/map/occupancy_grid.hpp"
 
 namespace canopy {
@@ -46,9 +47,19 @@ OccupancyGrid planning_map(const OccupancyGrid& raw, double robot_radius, const 
 double speed_bound(const PolySegment& s);
 
 /// Point and segment queries on a planning map, counting every point query.
+///
+/// With a ClearanceField of the planning map, segment_free traces spheres: at a sample p
+/// whose guaranteed free radius is R, the curve cannot reach a blocked cell before time
+/// R / speed, so the next sample is taken there (or one ordinary step later when that is
+/// further). Each sample is one point query. Conservative for the same reason as dense
+/// sampling: every stretch of the curve between two samples either stays within R of the
+/// first (so in unblocked cells), or is at most `step` long with both ends in free cells.
 class CollisionChecker {
  public:
-  explicit CollisionChecker(CollisionOptions o = {});
+  /// `field`, when given, must have been built from the very map later passed to the
+  /// queries (not owned).
+  explicit CollisionChecker(CollisionOptions o = {}, const ClearanceField* field = nullptr);
+  const ClearanceField* field() const { return field_; }
   const CollisionOptions& options() const { return opt_; }
 
   /// True when the point is free (one query).
@@ -65,7 +76,10 @@ class CollisionChecker {
   std::uint64_t samples(const OccupancyGrid& map, const PolySegment& seg, double speed) const;
 
  private:
+  bool segment_free_traced(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset, double speed,
+                           std::uint64_t& checks) const;
   CollisionOptions opt_;
+  const ClearanceField* field_ = nullptr;
 };
 
 }  // namespace canopy

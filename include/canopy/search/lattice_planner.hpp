@@ -5,9 +5,11 @@
 /// bound), conservative collision checking (eager or lazy), goal region with an optional
 /// exact final BVP segment, budget and cancellation.
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "canopy/bvp/bvp.hpp"
+#include "canopy/lattice/builder.hpp"
 #include "canopy/lattice/graph.hpp"
 #include "canopy/search/collision.hpp"
 #include "canopy/search/heuristic.hpp"
@@ -20,9 +22,12 @@ struct LatticePlannerOptions {
   double epsilon = 1.0;  ///< weighted A*: f = g + epsilon * h (>= 1; 1 is optimal)
   HeuristicKind heuristic = HeuristicKind::min_time;
   /// Lazy evaluation: an edge is collision-checked only when its end state is popped (a state
-  /// may then be queued through several parents); eager checks every generated edge. Lazy is
-  /// the default: same plans, 6-30x fewer point queries on the forest map (docs/results.md).
-  bool lazy = true;
+  /// may then be queued through several parents); eager checks every generated edge that
+  /// improves its end state. Same plans either way. With dense sampling lazy asks 6-30x fewer
+  /// point queries; with a clearance field (sphere tracing) queries are cheap and eager is
+  /// 2.6-3.3x faster in wall time because its open list stays small (docs/results.md), so
+  /// eager is the default.
+  bool lazy = false;
   CollisionOptions collision;
   /// A moving start connects to every vertex (tile 0 and its neighbours) whose BVP cost is
   /// <= start_cost_factor * dispersion; when none is feasible the bound is multiplied by 4 once.
@@ -74,6 +79,7 @@ class LatticePlanner final : public Planner {
   LatticeGraphPtr graph_;
   LatticePlannerOptions opt_;
   BvpSolver solver_;
+  std::optional<CostBound> start_bound_;  ///< prunes the start's online BVPs (rigorous)
   std::vector<float> edge_speed_;  ///< speed bound of each CSR edge's polynomial
 
   // per-query workspace, reused

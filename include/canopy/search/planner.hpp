@@ -12,6 +12,7 @@
 
 #include "canopy/core/state.hpp"
 #include "canopy/core/trajectory.hpp"
+#include "canopy/map/inflate.hpp"
 #include "canopy/map/occupancy_grid.hpp"
 
 namespace canopy {
@@ -41,14 +42,31 @@ struct GoalRegion {
 };
 
 /// Limits on one search. Whichever runs out first stops it with budget_exhausted.
+/// Weights of the deterministic work measure, in collision-check equivalents: a query's work
+/// is checks * per_check + online BVPs * per_online_bvp + generated states * per_generated.
+/// The default counts point queries only; a replanning loop that derives planning time from
+/// work should also weigh the online BVPs and the generated states (MissionConfig does), or
+/// a planner that spends its time elsewhere than in collision checks looks free.
+struct WorkCost {
+  double per_check = 1.0;
+  double per_online_bvp = 0.0;
+  double per_generated = 0.0;
+};
+
 struct Budget {
   double wall_ms = kInf;  ///< wall-clock deadline from the start of plan()
-  std::uint64_t collision_checks = std::numeric_limits<std::uint64_t>::max();  ///< point queries
+  /// Deterministic work budget in collision-check equivalents (see WorkCost); with the
+  /// default weights, point queries.
+  std::uint64_t collision_checks = std::numeric_limits<std::uint64_t>::max();
   std::uint64_t expansions = std::numeric_limits<std::uint64_t>::max();
+  WorkCost work_cost;
 };
 
 struct PlanRequest {
   const OccupancyGrid* map = nullptr;  ///< inflated by the robot radius; not owned
+  /// Optional ClearanceField built from exactly *map* (not owned). With it, edges are
+  /// collision-checked by sphere tracing: the same guarantee with far fewer point queries.
+  const ClearanceField* clearance = nullptr;
   State start;
   GoalRegion goal;
   Budget budget;
@@ -63,6 +81,12 @@ struct PlanStats {
   double time_ms = 0;                  ///< wall-clock time of plan()
   std::size_t peak_workspace = 0;      ///< largest number of states held (open + closed)
 };
+
+/// The work of a query under the weights `w` (collision-check equivalents).
+inline double work_units(const PlanStats& s, const WorkCost& w) {
+  return static_cast<double>(s.collision_checks) * w.per_check + static_cast<double>(s.online_bvps) * w.per_online_bvp +
+         static_cast<double>(s.generated) * w.per_generated;
+}
 
 struct PlanResult {
   PlanStatus status = PlanStatus::invalid_request;
