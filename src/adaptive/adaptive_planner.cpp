@@ -102,7 +102,7 @@ PlanResult AdaptivePlanner::plan(const PlanRequest& request) {
   o.solved = res.solved();
   o.budget_exhausted = res.status == PlanStatus::budget_exhausted;
   if (opt_.ms_per_check > 0) {
-    o.time_ms = static_cast<double>(res.stats.collision_checks) * opt_.ms_per_check;
+    o.time_ms = work_units(res.stats, request.budget.work_cost) * opt_.ms_per_check;
     o.budget_ms = request.budget.collision_checks == std::numeric_limits<std::uint64_t>::max()
                       ? request.budget.wall_ms
                       : static_cast<double>(request.budget.collision_checks) * opt_.ms_per_check;

@@ -25,6 +25,9 @@ void MissionConfig::validate(int dim) const {
   positive(replan_period, "replan_period");
   positive(budget_ms, "budget_ms");
   positive(ms_per_check, "ms_per_check");
+  if (!(checks_per_bvp >= 0) || !std::isfinite(checks_per_bvp) || !(checks_per_generated >= 0) ||
+      !std::isfinite(checks_per_generated))
+    throw InvalidArgument("mission: checks_per_bvp and checks_per_generated must be finite and >= 0");
   positive(local_goal_tolerance, "local_goal_tolerance");
   positive(goal_tolerance, "goal_tolerance");
   if (!(robot_radius >= 0) || !std::isfinite(robot_radius)) throw InvalidArgument("mission: robot_radius must be >= 0");
@@ -111,6 +114,9 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   window.policy().unknown_is_occupied = false;
   window.policy().outside_is_occupied = true;
   const OccupancyGrid planning = planning_map(window, cfg_.robot_radius, cfg_.collision);
+  // Its clearance field: edges are checked by sphere tracing. Like the inflation, the field
+  // is a product of the mapping side and is not counted as planning work.
+  const ClearanceField planning_field(planning);
   window.policy().unknown_is_occupied = true;
   OccupancyGrid safe = planning_map(window, cfg_.robot_radius, cfg_.collision);
   const double step = collision_step(known.resolution(), cfg_.collision);
@@ -132,6 +138,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   } else {
     PlanRequest req;
     req.map = &planning;
+    req.clearance = &planning_field;
     req.start = start;
     req.goal.position = rec.local_goal;
     req.goal.tolerance = cfg_.local_goal_tolerance;
@@ -141,6 +148,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     if (rec.local_goal_is_mission_goal) req.goal.tolerance = cfg_.goal_tolerance;
     if (cfg_.timing == TimingMode::work) {
       req.budget.collision_checks = static_cast<std::uint64_t>(std::floor(rec.budget_ms / cfg_.ms_per_check));
+      req.budget.work_cost = cfg_.work_cost();
     } else {
       req.budget.wall_ms = rec.budget_ms;
     }
@@ -150,7 +158,9 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     rec.collision_checks = res.stats.collision_checks;
     rec.expansions = res.stats.expansions;
     rec.wall_ms = res.stats.time_ms;
-    rec.planning_ms = cfg_.timing == TimingMode::work ? static_cast<double>(res.stats.collision_checks) * cfg_.ms_per_check
+    rec.online_bvps = res.stats.online_bvps;
+    rec.generated = res.stats.generated;
+    rec.planning_ms = cfg_.timing == TimingMode::work ? work_units(res.stats, cfg_.work_cost()) * cfg_.ms_per_check
                                                       : res.stats.time_ms;
     if (!res.solved()) {
       rec.event = fmt::format("no plan: {}", res.message.empty() ? "not solved" : res.message);

@@ -67,7 +67,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   if (root.IsNull()) return m;
   const Reader r{source};
   r.check_keys(root, "",
-               {"planner", "lattices", "vertices", "replan_period", "budget_ms", "timing", "ms_per_check",
+               {"planner", "lattices", "vertices", "replan_period", "budget_ms", "timing", "ms_per_check", "checks_per_bvp", "checks_per_generated",
                 "robot_radius", "window_size", "local_goal_margin", "local_goal_tolerance", "goal_tolerance", "global",
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
                 "input_sampling", "lazy", "description"});
@@ -93,6 +93,8 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
     mc.timing = parse_timing_mode(t);
   }
   if (auto n = root["ms_per_check"]) mc.ms_per_check = r.number(n, "ms_per_check", 0);
+  if (auto n = root["checks_per_bvp"]) mc.checks_per_bvp = r.number(n, "checks_per_bvp", 0, false);
+  if (auto n = root["checks_per_generated"]) mc.checks_per_generated = r.number(n, "checks_per_generated", 0, false);
   if (auto n = root["robot_radius"]) mc.robot_radius = r.number(n, "robot_radius", 0, false);
   if (auto n = root["window_size"]) {
     if (!n.IsSequence() || n.size() < 2 || n.size() > 3)

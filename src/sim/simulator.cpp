@@ -198,7 +198,7 @@ void write_log_csv(const SimResult& r, const std::string& path) {
   out << ",speed,distance_to_goal,local_goal_x,local_goal_y";
   if (d == 3) out << ",local_goal_z";
   out << ",dispersion,vertices,family,level,status,committed,event,planning_ms,wall_ms,budget_ms,collision_checks,"
-         "expansions,vmax,amax,period,revealed,decision\n";
+         "expansions,vmax,amax,period,revealed,decision,online_bvps,generated\n";
   for (const auto& row : r.log) {
     const auto& rec = row.record;
     out << rec.index << ',' << num(rec.time) << ',' << num(rec.plan_start);
@@ -212,7 +212,8 @@ void write_log_csv(const SimResult& r, const std::string& path) {
         << (rec.planned ? to_string(rec.status) : "not_planned") << ',' << (rec.committed ? 1 : 0) << ','
         << csv_quote(rec.event) << ',' << num(rec.planning_ms) << ',' << num(rec.wall_ms) << ',' << num(rec.budget_ms)
         << ',' << rec.collision_checks << ',' << rec.expansions << ',' << num(rec.vmax) << ',' << num(rec.amax) << ','
-        << num(rec.period) << ',' << row.revealed << ',' << csv_quote(row.decision) << '\n';
+        << num(rec.period) << ',' << row.revealed << ',' << csv_quote(row.decision) << ',' << rec.online_bvps << ','
+        << rec.generated << '\n';
   }
 }
 

@@ -6,9 +6,10 @@
 /// on the new graph from the request's start state, connected to that graph by online BVPs
 /// — no vertex index ever crosses from one graph to another.
 ///
-/// Planning time seen by the policy: collision checks x ms_per_check when ms_per_check > 0
-/// (deterministic), else the measured wall time. The budget it is compared with is the
-/// request's: its collision-check budget x ms_per_check in that mode, else wall_ms.
+/// Planning time seen by the policy: the work units of the query (work_units() under the
+/// request's WorkCost) x ms_per_check when ms_per_check > 0 (deterministic), else the
+/// measured wall time. The budget it is compared with is the request's: its work budget x
+/// ms_per_check in that mode, else wall_ms.
 #include <memory>
 #include <string>
 #include <vector>

@@ -11,6 +11,8 @@
 ///   budget_ms: 100
 ///   timing: work                 # work | wall
 ///   ms_per_check: 1.0e-4
+///   checks_per_bvp: 70           # work timing: an online BVP costs this many checks
+///   checks_per_generated: 6      # work timing: a generated search state costs this many
 ///   robot_radius: 0.25
 ///   window_size: [20, 20]
 ///   local_goal_margin: 1.5
