@@ -114,9 +114,11 @@ int run_dispersion_sweep(const SuiteOptions& o, const DispersionSweepParams& p) 
       }
       const OccupancyGrid raw = rasterize(world, p.resolution);
       const OccupancyGrid map = planning_map(raw, p.robot_radius, po.collision);
+      const ClearanceField field(map);
       for (std::size_t k = 0; k < nm; ++k) {
         PlanRequest req;
         req.map = &map;
+        req.clearance = &field;
         req.start = State::at_rest(v2(p.start[0], p.start[1]), dyn.order);
         req.goal.position = v2(p.goal[0], p.goal[1]);
         req.goal.tolerance = p.goal_tolerance;

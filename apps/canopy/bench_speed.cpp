@@ -174,8 +174,10 @@ int run_speed(const SuiteOptions& o, const SpeedParams& p) {
     }
     const double radius = 0.3;
     const OccupancyGrid map = planning_map(raw, radius);
+    const ClearanceField field(map);
     PlanRequest req;
     req.map = &map;
+    req.clearance = &field;
     req.start = State::at_rest(start, dyn.order);
     req.goal.position = goal;
     req.goal.tolerance = 1.0;

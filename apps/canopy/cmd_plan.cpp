@@ -69,6 +69,8 @@ struct PlanOpts {
   double goal_tol = 1.0, robot_radius = 0.3, budget_ms = 1000, epsilon = 1.0;
   std::uint64_t work_budget = 0;
   bool eager = false;
+  bool lazy = false;
+  bool dense_check = false;
   // baseline
   std::string control = "jerk";
   double u_max = 2.0, dt = 1.0;
@@ -105,7 +107,7 @@ int run_plan(const PlanOpts& o) {
       k = *kk;
     }
     LatticePlannerOptions po;
-    po.lazy = !o.eager;
+    po.lazy = o.lazy && !o.eager;
     po.epsilon = o.epsilon;
     po.heuristic = parse_heuristic_kind(o.heuristic);
     po.record_visited = !o.figure.empty();
@@ -162,8 +164,10 @@ int run_plan(const PlanOpts& o) {
   if (!(o.budget_ms > 0)) throw InvalidArgument(fmt::format("--budget-ms must be positive, got {}", o.budget_ms));
 
   const OccupancyGrid map = planning_map(md.grid, o.robot_radius);
+  const ClearanceField field = o.dense_check ? ClearanceField() : ClearanceField(map);
   PlanRequest req;
   req.map = &map;
+  if (!o.dense_check) req.clearance = &field;
   req.start = start;
   req.goal.position = goal;
   req.goal.tolerance = o.goal_tol;
@@ -183,8 +187,9 @@ int run_plan(const PlanOpts& o) {
   j["budget_ms"] = o.budget_ms;
   j["work_budget"] = o.work_budget ? json(o.work_budget) : json(nullptr);
   j["options"] = extra;
-  j["options"]["lazy"] = o.planner == "lattice" && !o.eager;
+  j["options"]["lazy"] = o.planner == "lattice" && o.lazy && !o.eager;
   j["options"]["heuristic"] = o.heuristic;
+  j["options"]["collision"] = o.dense_check ? "dense" : "traced";
   if (res.status == PlanStatus::invalid_request) throw InvalidArgument("invalid request: " + res.message);
   {
     std::ofstream out(o.out);
@@ -293,7 +298,10 @@ const Registration reg_plan("plan", [](CLI::App& app) {
       ->capture_default_str();
   c->add_option("--epsilon", o->epsilon, "weighted A* inflation (>= 1)")->capture_default_str();
   c->add_option("--heuristic", o->heuristic, "distance | min_time")->capture_default_str();
-  c->add_flag("--eager", o->eager, "eager collision checking (every generated edge; default: lazy, when its end state is popped)");
+  c->add_flag("--dense-check", o->dense_check,
+              "collision-check edges by dense sampling (default: sphere tracing on the map's clearance field; same guarantee, fewer queries)");
+  c->add_flag("--lazy", o->lazy, "lazy collision checking (an edge when its end state is popped; default: eager, every improving edge)");
+  c->add_flag("--eager", o->eager, "eager collision checking (the default; overrides --lazy)");
   c->add_option("--control", o->control, "baseline inputs: acc | jerk")->capture_default_str();
   c->add_option("--u-max", o->u_max, "baseline: largest input per axis")->capture_default_str();
   c->add_option("--levels", o->levels, "baseline: n, 2n+1 input levels per axis")->capture_default_str();
