@@ -22,35 +22,21 @@ using namespace canopy;
 
 namespace {
 
-// 2D, q = 2 (p, v), tile 2 m: the gaps between the forest map's trees are 1-2 m wide.
-constexpr const char* kForestLattice = R"(
-description: "plan_bench forest lattice: 2D q=2, vmax 3, amax 3, tile 2 m"
-dim: 2
-order: 2
-vmax: 3
-amax: 3
-rho: 10
-max_duration: 20
-pmax: 1
-tiled: true
-dispersion: both_ways
-samples: 2000
-seed: 3
-edge_factor: 2
-max_vertices: 128
-family: [16, 32, 64, 128]
-)";
+// The shipped dense-clutter lattice (q = 3, vmax 2, amax 1.2, 4 m tiles): the forest map's gaps
+// are about a metre wide once inflated by the robot radius of 0.3 m.
+constexpr const char* kTreesConfig = CANOPY_SOURCE_DIR "/data/lattices/trees2d.yaml";
+constexpr double kRobotRadius = 0.3;
 
 const Lattice& forest_lattice() {
   static const Lattice lat = [] {
-    const std::string cache = CANOPY_SOURCE_DIR "/build/plan_bench_forest_q2.lattice";
+    const std::string cache = CANOPY_SOURCE_DIR "/build/plan_bench_trees2d.lattice";
     if (std::filesystem::exists(cache)) {
       try {
         return read_lattice(cache);
       } catch (const Error&) {
       }
     }
-    Lattice l = build_lattice(parse_build_config(kForestLattice, "plan_bench"));
+    Lattice l = build_lattice(read_build_config(kTreesConfig));
     try {
       std::filesystem::create_directories(CANOPY_SOURCE_DIR "/build");
       write_lattice(l, cache);
@@ -63,6 +49,7 @@ const Lattice& forest_lattice() {
 
 struct Problem {
   OccupancyGrid raw, map;
+  ClearanceField field;  // of map
   State start;
   VecX goal;
 };
@@ -78,7 +65,8 @@ const Problem* problem(const std::string& name, int order) {
   if (name == "corridor") md.grid.policy().unknown_is_occupied = false;  // the file marks free space -1
   auto p = std::make_unique<Problem>();
   p->raw = md.grid;
-  p->map = planning_map(md.grid, 0.0);  // point robot: the maps' gaps are narrow (docs/results.md)
+  p->map = planning_map(md.grid, kRobotRadius);
+  p->field = ClearanceField(p->map);
   p->start = State::at_rest(*md.start, order);
   p->goal = *md.goal;
   slot = std::move(p);
@@ -88,6 +76,7 @@ const Problem* problem(const std::string& name, int order) {
 void run(benchmark::State& st, Planner& planner, const Problem& pb) {
   PlanRequest r;
   r.map = &pb.map;
+  r.clearance = &pb.field;
   r.start = pb.start;
   r.goal.position = pb.goal;
   r.goal.tolerance = 1.0;
@@ -105,7 +94,7 @@ void run(benchmark::State& st, Planner& planner, const Problem& pb) {
 }
 
 void lattice_bench(benchmark::State& st, std::string map, std::size_t k, bool lazy, double eps) {
-  const Problem* pb = problem(map, 2);
+  const Problem* pb = problem(map, 3);
   if (!pb) {
     st.SkipWithError("reference data absent");
     return;
@@ -137,10 +126,9 @@ void baseline_bench(benchmark::State& st, std::string map, ControlKind c, double
 
 const bool registered = [] {
   for (const std::string map : {"forest", "corridor"}) {
-    for (std::size_t k : {16, 32, 64, 128})
+    for (std::size_t k : {100, 200, 400})
       for (bool lazy : {false, true})
         for (double eps : {1.0, 2.0}) {
-          if (!lazy && eps == 1.0 && k > 32) continue;  // seconds per plan; see docs/results.md
           benchmark::RegisterBenchmark(
               fmt::format("{}/lattice/k={}/{}/eps={}", map, k, lazy ? "lazy" : "eager", eps).c_str(),
               [=](benchmark::State& s) { lattice_bench(s, map, k, lazy, eps); })
@@ -153,9 +141,11 @@ const bool registered = [] {
       int n;
       double dt;
     };
-    for (const Grid g : {Grid{ControlKind::jerk, 2, 1, 1.0}, Grid{ControlKind::jerk, 2, 1, 0.5},
-                         Grid{ControlKind::jerk, 2, 2, 1.0}, Grid{ControlKind::acc, 1, 1, 1.0},
-                         Grid{ControlKind::acc, 2, 1, 0.5}, Grid{ControlKind::acc, 3, 2, 0.5}})
+    // Limits vmax 2, amax 1.2: jerk u = 2 held 1 s would exceed amax at once, so the grids
+    // a user of Liu et al.'s library would pick scale u to the limits.
+    for (const Grid g : {Grid{ControlKind::jerk, 1, 1, 1.0}, Grid{ControlKind::jerk, 1, 1, 0.5},
+                         Grid{ControlKind::jerk, 0.5, 2, 1.0}, Grid{ControlKind::acc, 1, 1, 1.0},
+                         Grid{ControlKind::acc, 1.2, 1, 0.5}, Grid{ControlKind::acc, 1.2, 2, 0.5}})
       benchmark::RegisterBenchmark(
           fmt::format("{}/baseline/{}/u={}/n={}/dt={}", map, to_string(g.c), g.u, g.n, g.dt).c_str(),
           [=](benchmark::State& s) { baseline_bench(s, map, g.c, g.u, g.n, g.dt); })

@@ -1,6 +1,7 @@
 // Plans on the authors' forest map (../shared/data/reference/trees_dispersion_0.6.yaml, skipped
-// when absent) from (2, 5) at rest to (78, 5), with a lattice built by the greedy builder and
-// with the input-sampling baseline at its defaults; every plan must pass verify_plan.
+// when absent) from (2, 5) at rest to (78, 5) for a robot of radius 0.3 m (the CLI default),
+// with the shipped dense-clutter lattice (data/lattices/trees2d.yaml) and with the
+// input-sampling baseline at the same limits; every plan must pass verify_plan.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -16,24 +17,8 @@ using namespace canopy;
 
 namespace {
 
-// The forest lattice of bench/plan_bench.cpp (tile 2 m: the gaps between the trees are ~1-2 m).
-constexpr const char* kForestLattice = R"(
-description: "search tests: 2D q=3 forest lattice, vmax 3, amax 3, tile 2 m"
-dim: 2
-order: 3
-vmax: 3
-amax: 3
-rho: 10
-max_duration: 20
-pmax: 1
-tiled: true
-dispersion: both_ways
-samples: 2000
-seed: 3
-edge_factor: 2
-max_vertices: 32
-family: [16, 32]
-)";
+// The dense-clutter lattice shipped for maps like this one (also bench/plan_bench.cpp).
+constexpr const char* kTreesConfig = CANOPY_SOURCE_DIR "/data/lattices/trees2d.yaml";
 
 VecX v2(double x, double y) {
   VecX p(2);
@@ -47,20 +32,30 @@ TEST(ReferenceForest, BothPlannersCrossTheAuthorsForest) {
   const std::string path = CANOPY_REFERENCE_DIR "/trees_dispersion_0.6.yaml";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "reference data absent: " << path;
   const MapData md = load_map(path);
-  // The gaps between the map's trees are narrow: with a 0.3 m radius neither this lattice nor
-  // the baseline's defaults get through (docs/results.md); the test plans a point robot.
-  const double radius = 0.0;
+  // Inflated by 0.3 m the gaps between the trees are about a metre wide.
+  const double radius = 0.3;
   const OccupancyGrid map = planning_map(md.grid, radius);
-  const Lattice lat = build_lattice(parse_build_config(kForestLattice, "forest (plan_heavy_test)"));
-  LatticePlanner lattice(lat.graph(32));
+  const ClearanceField field(map);
+  // The shipped config halved (4000 samples, 200 vertices: a quarter of the build time); its
+  // 200-vertex member is the shipped lattice's default member.
+  BuildConfig cfg = read_build_config(kTreesConfig);
+  cfg.params.samples = 4000;
+  cfg.max_vertices = 200;
+  cfg.family = {100, 200};
+  const Lattice lat = build_lattice(cfg);
+  LatticePlanner lattice(lat.graph(200));
   InputSamplingOptions bo;
   bo.dim = 2;
   bo.limits = lat.params.dynamics.limits;
   bo.rho = lat.params.rho;
+  // Jerk inputs held 1 s: u = 2 (the default) would step the acceleration to 2 > amax = 1.2,
+  // so, as a user of Liu et al.'s library would, take u = 1.
+  bo.u_max = 1.0;
   InputSamplingPlanner baseline(bo);
   for (Planner* p : {static_cast<Planner*>(&lattice), static_cast<Planner*>(&baseline)}) {
     PlanRequest r;
     r.map = &map;
+    r.clearance = &field;
     r.start = State::at_rest(v2(2, 5), 3);
     r.goal.position = v2(78, 5);
     r.goal.tolerance = 1.0;
