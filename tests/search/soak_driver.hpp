@@ -8,8 +8,9 @@
 //   - a result that is not solved carries no trajectory and an infinite cost;
 //   - budget_exhausted only past the collision-check budget or out of expansions; the point
 //     queries never exceed the collision-check budget by more than one segment:
-//     checks <= max(budget, 3) + S, where 3 bounds the point queries of the request checks (start, goal, exact final state) and S bounds the samples
-//     of any one segment the planner can check: ceil(T_max * v_bound / step) + 1 with T_max
+//     checks <= max(budget, 3) + S, where 3 bounds the point queries of the request checks
+//     (start, goal, exact final state) and S bounds the samples of any one segment the
+//     planner can check: ceil(T_max * v_bound / step) + 1 with T_max
 //     the longest segment (lattice: max_duration; baseline: max(dt, max_duration)),
 //     v_bound = sqrt(d) * vmax (x 1.01 for the rounding of the speed bounds), step = half a
 //     cell (CollisionOptions default);
