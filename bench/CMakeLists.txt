@@ -14,3 +14,9 @@ add_executable(soak soak.cpp)
 target_link_libraries(soak PRIVATE canopy::canopy)
 target_include_directories(soak PRIVATE ${PROJECT_SOURCE_DIR}/tests)
 canopy_warnings(soak)
+
+# Wall-clock budget overrun with the other core busy (issue 8; prints a table).
+add_executable(budget_load budget_load.cpp)
+target_link_libraries(budget_load PRIVATE canopy::canopy)
+target_include_directories(budget_load PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+canopy_warnings(budget_load)
