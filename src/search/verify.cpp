@@ -97,7 +97,7 @@ VerifyReport verify_plan(const Trajectory& plan, const OccupancyGrid& map, const
       for (int i = 0; i < d; ++i) {
         const double jump = std::abs(a.eval(i, k, a.duration()) - b.eval(i, k, 0.0));
         rep.max_discontinuity = std::max(rep.max_discontinuity, jump);
-        if (jump > o.continuity_tolerance * std::max(1.0, std::abs(b.eval(i, k, 0.0))))
+        if (!(jump <= o.continuity_tolerance * std::max(1.0, std::abs(b.eval(i, k, 0.0)))))
           fail(fmt::format("derivative {} on axis {} jumps by {:.3g} between segments {} and {}", k, i, jump, s, s + 1));
       }
   }
@@ -112,7 +112,8 @@ VerifyReport verify_plan(const Trajectory& plan, const OccupancyGrid& map, const
       for (int i = 0; i < d; ++i) {
         const double m = seg.extrema(i, k).max_abs();
         rep.max_abs[k] = std::max(rep.max_abs[k], m);
-        if (std::isfinite(bound) && m > bound * (1 + o.limit_tolerance) + 1e-9)
+        // Written so that a NaN extremum (overflowing coefficients) fails too.
+        if (std::isfinite(bound) && !(m <= bound * (1 + o.limit_tolerance) + 1e-9))
           fail(fmt::format("segment {}: {} {:.6g} on axis {} exceeds the limit {:.6g}", s, names[k], m, i, bound));
       }
     }

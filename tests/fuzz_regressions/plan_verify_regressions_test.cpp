@@ -84,3 +84,23 @@ TEST(PlanVerifyRegressions, AnOrdinaryPlanIsStillSampled) {
   EXPECT_TRUE(r.ok) << r.summary();
   EXPECT_EQ(r.samples, 49u);
 }
+
+TEST(PlanVerifyRegressions, OverflowingCoefficientsFailTheLimitCheck) {
+  // Finite coefficients whose derivatives overflow: 2e308 t and -3e308 t^2 are +inf and -inf,
+  // so the velocity extremum can come out NaN; a NaN must fail the limit, not slip past
+  // `m > bound`. The plan fails whatever else verify finds.
+  canopy::PolySegment s(2, 4, 10.0);
+  s.coeff(0, 2) = 1e308;
+  s.coeff(0, 3) = -1e308;
+  canopy::Trajectory t;
+  t.append(s);
+  canopy::OccupancyGrid map(2, canopy::VecX::Constant(2, -1.0), 0.1, {20, 20, 1});
+  canopy::VerifyOptions vo;
+  vo.order = 3;
+  vo.limits = canopy::Limits{5.0, 5.0, canopy::kInf};
+  with_watchdog("verify_plan(overflowing coefficients)", 60, [&] {
+    const canopy::VerifyReport r = canopy::verify_plan(t, map, vo);
+    EXPECT_FALSE(r.ok) << r.summary();
+    EXPECT_TRUE(has_finding(r, "velocity nan on axis 0 exceeds the limit")) << r.summary();
+  });
+}
