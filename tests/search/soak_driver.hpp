@@ -162,6 +162,10 @@ class Driver {
 
     PlanRequest req;
     req.map = &map;
+    // Every other pair of queries checks edges by sphere tracing on the map's clearance field
+    // (chosen from the index, so the random stream of the cases is the same either way).
+    const ClearanceField field(map);
+    if (((index >> 1) & 1) == 0) req.clearance = &field;
     // Cases: about 60% of starts and 65% of goals valid, 17% of requests broken or cancelled, so that a
     // good share of the queries is searched.
     const int nbad_start = static_cast<int>(StartCase::count) - 3, nbad_goal = static_cast<int>(GoalCase::count) - 4;
@@ -212,7 +216,7 @@ class Driver {
       case GoalCase::velocity_tol:
         g.velocity_tolerance = uni(0.0, 2.0);
         if (pick(2) == 0) {
-          g.velocity = VecX(2);
+          g.velocity = VecX::Zero(2);
           g.velocity << uni(-1, 1), uni(-1, 1);
         }
         break;
