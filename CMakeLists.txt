@@ -15,7 +15,9 @@ option(CANOPY_BUILD_BENCH "Build the Google Benchmark micro-benchmarks" ON)
 option(CANOPY_BUILD_APPS "Build the canopy command" ON)
 option(CANOPY_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(CANOPY_WERROR "Treat warnings as errors" OFF)
-option(CANOPY_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+option(CANOPY_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang; implies the sanitizers)" OFF)
+option(CANOPY_BUILD_HEAVY_TESTS "Build the heavy (*_heavy_test.cpp) tests and the install test" ON)
+option(CANOPY_PCH "Precompiled headers for the heavy third-party headers (tests, the canopy command)" ON)
 
 include(GNUInstallDirs)
 include(cmake/CanopyModules.cmake)
@@ -44,6 +46,7 @@ list(APPEND CANOPY_EXPORTED_TARGETS canopy_all)
 
 if(CANOPY_BUILD_APPS)
   add_subdirectory(apps/canopy)
+  include(cmake/CanopyAppPch.cmake)
 endif()
 
 if(CANOPY_BUILD_TESTS)

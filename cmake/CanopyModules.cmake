@@ -11,9 +11,27 @@ function(canopy_warnings target)
   endif()
 endfunction()
 
-if(CANOPY_SANITIZE)
+# ASan + UBSan for everything built (libraries, tests, fuzz targets). The fuzz targets need them
+# too, so CANOPY_BUILD_FUZZERS implies them.
+if(CANOPY_SANITIZE OR CANOPY_BUILD_FUZZERS)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    # With the sanitizers clang stops inlining Eigen's small expression evaluators (gcc still
+    # does), which made the BVP tests several times slower; Eigen lets us force them inline.
+    add_compile_definitions("EIGEN_STRONG_INLINE=__attribute__((always_inline)) inline")
+  endif()
+endif()
+
+# With CANOPY_BUILD_FUZZERS the libraries (only they) also carry libFuzzer's coverage
+# instrumentation, so one sanitizer tree serves the tests and the fuzz targets (the asan preset):
+# the fuzz targets link with -fsanitize=fuzzer (fuzz/CMakeLists.txt), the tests link normally
+# and the sanitizer runtime supplies no-op coverage callbacks. The numeric kernels listed in
+# CANOPY_FUZZ_NO_COVERAGE (no parsing, hot in the tests: coverage doubled the BVP tests' time)
+# get ASan + UBSan but no coverage feedback.
+set(CANOPY_FUZZ_NO_COVERAGE core bvp CACHE STRING "Modules built without libFuzzer coverage in a fuzz build")
+if(CANOPY_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "CANOPY_BUILD_FUZZERS needs clang (the asan preset and scripts/fuzz.sh use clang++)")
 endif()
 
 function(canopy_module name)
@@ -29,6 +47,9 @@ function(canopy_module name)
     target_link_libraries(${target} PUBLIC ${M_DEPS})
     target_compile_features(${target} PUBLIC cxx_std_20)
     set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    if(CANOPY_BUILD_FUZZERS AND NOT name IN_LIST CANOPY_FUZZ_NO_COVERAGE)
+      target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+    endif()
     canopy_warnings(${target})
   else()
     add_library(${target} INTERFACE)

@@ -1,6 +1,8 @@
 # One GoogleTest executable per module folder:
 #   tests/<module>/*_test.cpp        -> canopy_<module>_tests        (label unit: every build)
-#   tests/<module>/*_heavy_test.cpp  -> canopy_<module>_heavy_tests  (label heavy: Release only)
+#   tests/<module>/*_heavy_test.cpp  -> canopy_<module>_heavy_tests  (label heavy: Release only;
+#                                       not built at all with CANOPY_BUILD_HEAVY_TESTS=OFF, as in
+#                                       the asan preset)
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -15,6 +17,21 @@ target_compile_definitions(canopy_test_support INTERFACE
   CANOPY_BINARY_DIR="${PROJECT_BINARY_DIR}")
 if(TARGET canopy_cli)
   target_compile_definitions(canopy_test_support INTERFACE CANOPY_EXE="$<TARGET_FILE:canopy_cli>")
+endif()
+
+# One precompiled header for every test executable (GoogleTest, GoogleMock and the heavy
+# third-party headers the tests and canopy's public headers include): built once, reused by all
+# (REUSE_FROM needs identical compile flags, which the test executables have: they differ only in
+# the canopy module they link, and the modules add no flags of their own).
+if(CANOPY_PCH)
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp CONTENT "// anchor of the tests' precompiled header\n")
+  add_library(canopy_test_pch OBJECT ${CMAKE_CURRENT_BINARY_DIR}/test_pch.cpp)
+  target_link_libraries(canopy_test_pch PRIVATE canopy::core canopy_test_support GTest::gtest GTest::gmock)
+  canopy_warnings(canopy_test_pch)
+  target_precompile_headers(canopy_test_pch PRIVATE
+    <gtest/gtest.h> <gmock/gmock.h> <Eigen/Core> <fmt/format.h> <nlohmann/json.hpp>
+    <algorithm> <cmath> <cstdint> <filesystem> <fstream> <map> <memory> <optional> <random>
+    <set> <sstream> <string> <vector>)
 endif()
 
 file(GLOB module_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
@@ -45,12 +62,15 @@ foreach(dir ${module_dirs})
       set(sources ${heavy_sources})
       set(exe canopy_${module}_heavy_tests)
     endif()
-    if(NOT sources)
+    if(NOT sources OR (kind STREQUAL "heavy" AND NOT CANOPY_BUILD_HEAVY_TESTS))
       continue()
     endif()
     add_executable(${exe} ${sources})
     target_link_libraries(${exe} PRIVATE ${module_lib} canopy_test_support GTest::gtest GTest::gmock GTest::gtest_main)
     canopy_warnings(${exe})
+    if(CANOPY_PCH)
+      target_precompile_headers(${exe} REUSE_FROM canopy_test_pch)
+    endif()
     if(TARGET canopy_cli AND module STREQUAL "apps")
       add_dependencies(${exe} canopy_cli)
     endif()
@@ -60,7 +80,9 @@ foreach(dir ${module_dirs})
 endforeach()
 
 # The exported CMake package: install into a scratch prefix and build examples/consumer against it.
-add_test(NAME install.consumer_builds
-  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
-          -DGENERATOR=${CMAKE_GENERATOR} -P ${PROJECT_SOURCE_DIR}/cmake/TestConsumer.cmake)
-set_tests_properties(install.consumer_builds PROPERTIES LABELS "heavy;install" TIMEOUT 600)
+if(CANOPY_BUILD_HEAVY_TESTS)
+  add_test(NAME install.consumer_builds
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+            -DGENERATOR=${CMAKE_GENERATOR} -P ${PROJECT_SOURCE_DIR}/cmake/TestConsumer.cmake)
+  set_tests_properties(install.consumer_builds PROPERTIES LABELS "heavy;install" TIMEOUT 600)
+endif()
