@@ -1,17 +1,18 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets of fuzz/ with clang (libraries and targets instrumented with
-# ASan + UBSan + fuzzer coverage) in build/fuzz and runs each target for SECONDS on a scratch
-# copy of its seed corpus (fuzz/corpus/<target>/). Fails when any target finds a crash, a
-# leak, undefined behaviour, a timeout or an out-of-memory input; the reproducer is kept in
-# build/fuzz/artifacts/<target>/. Needs no standard input.
+# Builds the libFuzzer targets of fuzz/ in the asan preset's tree (build/asan: clang, libraries
+# instrumented with ASan + UBSan + libFuzzer coverage, the same tree that runs the sanitizer
+# tests, so scripts/test.sh compiles the libraries twice, not three times) and runs each target
+# for SECONDS on a scratch copy of its seed corpus (fuzz/corpus/<target>/). Fails when any
+# target finds a crash, a leak, undefined behaviour, a timeout or an out-of-memory input; the
+# reproducer is kept in <build>/artifacts/<target>/. Needs no standard input.
 #   scripts/fuzz.sh [SECONDS_PER_TARGET (default 10)] [TARGET ...]
-# Environment: CANOPY_FUZZ_BUILD_DIR (default build/fuzz), CANOPY_FUZZ_JOBS (build jobs, 2).
+# Environment: CANOPY_FUZZ_BUILD_DIR (default build/asan), CANOPY_FUZZ_JOBS (build jobs, 2).
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 seconds="${1:-10}"
 shift || true
-build="${CANOPY_FUZZ_BUILD_DIR:-$root/build/fuzz}"
+build="${CANOPY_FUZZ_BUILD_DIR:-$root/build/asan}"
 jobs="${CANOPY_FUZZ_JOBS:-2}"
 
 if ! [[ "$seconds" =~ ^[0-9]+$ ]]; then
@@ -22,13 +23,9 @@ for tool in clang clang++ cmake ninja; do
   command -v "$tool" >/dev/null || { echo "fuzz.sh: $tool not found (scripts/setup.sh installs it)" >&2; exit 2; }
 done
 
-san="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
-CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja \
-  -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCANOPY_BUILD_FUZZERS=ON -DCANOPY_BUILD_TESTS=OFF -DCANOPY_BUILD_BENCH=OFF -DCANOPY_BUILD_APPS=OFF \
-  -DCANOPY_WERROR=ON \
-  -DCMAKE_CXX_FLAGS="-fsanitize=fuzzer-no-link $san" \
-  -DCMAKE_EXE_LINKER_FLAGS="$san" >/dev/null
+# Only the fuzz targets (and the libraries below them) are built here; scripts/build.sh asan
+# builds the same tree's tests.
+(cd "$root" && cmake --preset asan -B "$build" >/dev/null)
 cmake --build "$build" --target canopy_fuzzers -- -j"$jobs"
 
 if [[ $# -gt 0 ]]; then
