@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
 #include <random>
 
@@ -72,6 +74,25 @@ TEST(Heuristic, MinTimeIsAtLeastDistanceAndExactInOneDimension) {
   }
 }
 
+/// Smallest distance from the curve of `s` over [0, 1] (2001 instants) to the boxes of the
+/// cells `occupied` of a grid at the origin with resolution `res` (exact point-to-box).
+double min_gap(const PolySegment& s, const std::vector<CellIndex>& occupied, double res) {
+  double best = kInf;
+  for (int k = 0; k <= 2000; ++k) {
+    const VecX q = s.eval(0, k / 2000.0);
+    for (const CellIndex& cc : occupied) {
+      double d2 = 0;
+      for (int i = 0; i < 2; ++i) {
+        const double b0 = cc[i] * res, b1 = b0 + res;
+        const double e = std::max({b0 - q[i], 0.0, q[i] - b1});
+        d2 += e * e;
+      }
+      best = std::min(best, std::sqrt(d2));
+    }
+  }
+  return best;
+}
+
 TEST(Collision, PlanningMapIsConservativeForAnyPointOfASegment) {
   // A random segment is accepted by the checker only when every densely sampled point keeps
   // the robot disc off every occupied raw cell (exact point-to-box distance).
@@ -100,18 +121,7 @@ TEST(Collision, PlanningMapIsConservativeForAnyPointOfASegment) {
     if (!checker.segment_free(map, s, VecX::Zero(2), speed_bound(s), checks)) continue;
     ++accepted;
     EXPECT_GE(checks, 2u);
-    for (int k = 0; k <= 2000; ++k) {
-      const VecX q = s.eval(0, k / 2000.0);
-      for (const CellIndex& cc : occupied) {
-        double d2 = 0;
-        for (int i = 0; i < 2; ++i) {
-          const double b0 = cc[i] * 0.1, b1 = b0 + 0.1;
-          const double e = std::max({b0 - q[i], 0.0, q[i] - b1});
-          d2 += e * e;
-        }
-        ASSERT_GE(d2, radius * radius * (1 - 1e-9)) << "trial " << trial;
-      }
-    }
+    ASSERT_GE(min_gap(s, occupied, 0.1), radius * (1 - 1e-9)) << "trial " << trial;
     if (accepted > 40) break;
   }
   EXPECT_GT(accepted, 10);
@@ -153,18 +163,7 @@ TEST(CollisionChecker, SphereTracingIsConservativeAndCheaper) {
     if (free_dense && free_traced) dense_checks += cd, traced_checks += ct;
     if (!free_traced) continue;
     ++accepted;
-    for (int k = 0; k <= 2000; ++k) {
-      const VecX q = s.eval(0, k / 2000.0);
-      for (const CellIndex& cc : occupied) {
-        double d2 = 0;
-        for (int i = 0; i < 2; ++i) {
-          const double b0 = cc[i] * 0.1, b1 = b0 + 0.1;
-          const double e = std::max({b0 - q[i], 0.0, q[i] - b1});
-          d2 += e * e;
-        }
-        ASSERT_GE(d2, radius * radius * (1 - 1e-9)) << "trial " << trial;
-      }
-    }
+    ASSERT_GE(min_gap(s, occupied, 0.1), radius * (1 - 1e-9)) << "trial " << trial;
   }
   EXPECT_GT(accepted, 100);
   EXPECT_GT(agree, trials * 9 / 10);
