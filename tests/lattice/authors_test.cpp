@@ -17,7 +17,14 @@ namespace {
 using ::testing::HasSubstr;
 using nlohmann::json;
 
-std::string reference(const std::string& name) { return std::string(CANOPY_REFERENCE_DIR) + "/" + name; }
+// Appended in place: GCC 12 at -O3 (with the tests' precompiled header) reports a false
+// -Warray-bounds in the inlined operator+ of a temporary string.
+std::string reference(const std::string& name) {
+  std::string path = CANOPY_REFERENCE_DIR;
+  path += '/';
+  path += name;
+  return path;
+}
 
 #define REQUIRE_REFERENCE(path)                                                              \
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "reference file absent: " << (path)
