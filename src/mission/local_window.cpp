@@ -61,28 +61,35 @@ LocalGoal local_goal(const std::vector<VecX>& global_path, const VecX& mission_g
   }
   VecX target = path.back();
   out.mission_goal = true;
+  // The local goal is where the path leaves the shrunk box after being in it. A stretch of
+  // path outside the box before it first enters (the robot in the margin band at the edge
+  // of the world, where the window is clipped) is skipped, not taken as the goal: clamping
+  // the robot's own position into the box made the goal a step away from the robot, and the
+  // robot held still there until the stuck timer.
+  bool entered = inside(path.front(), lo, hi);
   for (std::size_t i = 1; i < path.size(); ++i) {
     const VecX a = path[i - 1], b = path[i];
-    if (inside(b, lo, hi)) continue;
-    // Leaves (or stays out of) the box on this run: the last parameter still inside.
-    double t_exit = 0;
-    if (inside(a, lo, hi)) {
-      double t_max = 1;
-      for (int k = 0; k < d; ++k) {
-        const double dk = b[k] - a[k];
-        if (dk > 0) t_max = std::min(t_max, (hi[k] - a[k]) / dk);
-        if (dk < 0) t_max = std::min(t_max, (lo[k] - a[k]) / dk);
-      }
-      t_exit = std::clamp(t_max, 0.0, 1.0);
-      target = a + t_exit * (b - a);
-    } else {
-      // The robot's own end of the path is outside the shrunk box: clamp into it.
-      target = a.cwiseMax(lo).cwiseMin(hi);
+    if (inside(b, lo, hi)) {
+      entered = true;
+      continue;
     }
+    if (!entered) continue;  // still in the band before the box
+    // a is inside (the previous end, or the robot): the last parameter still inside.
+    double t_max = 1;
+    for (int k = 0; k < d; ++k) {
+      const double dk = b[k] - a[k];
+      if (dk > 0) t_max = std::min(t_max, (hi[k] - a[k]) / dk);
+      if (dk < 0) t_max = std::min(t_max, (lo[k] - a[k]) / dk);
+    }
+    target = a + std::clamp(t_max, 0.0, 1.0) * (b - a);
     out.mission_goal = false;
     break;
   }
-  if (out.mission_goal) target = target.cwiseMax(map.origin()).cwiseMin(map.upper());
+  if (out.mission_goal) {
+    // The path ends in the box, or never enters it: head for its end, inside the window.
+    out.mission_goal = inside(target, map.origin(), map.upper());
+    target = target.cwiseMax(map.origin()).cwiseMin(map.upper());
+  }
   out.position = target;
   // Move to the nearest free cell when blocked.
   CellIndex c = map.cell_of(target);

@@ -22,8 +22,10 @@ struct LocalGoal {
 };
 
 /// The local goal: where the global path (waypoints from the robot to the mission goal)
-/// first leaves the window shrunk by `margin` on every side, or the mission goal when the
-/// whole path stays inside. When that point is blocked on `planning_map` (the window's
+/// first leaves the window shrunk by `margin` on every side after being in it (a first
+/// stretch outside it, the robot being in the margin band at the world's edge, is skipped),
+/// or the path's end — the mission goal, clamped into the window — when the path stays
+/// inside or never enters. When that point is blocked on `planning_map` (the window's
 /// planning map, under its own policy) it moves to the centre of the nearest free cell
 /// (breadth-first over face neighbours); not found when the window has no free cell.
 /// An empty path aims straight at the mission goal.
