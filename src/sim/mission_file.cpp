@@ -22,6 +22,10 @@ struct Reader {
   void check_keys(const YAML::Node& n, const std::string& where, const std::set<std::string>& allowed) const {
     if (!n.IsMap()) throw FormatError(file, where.empty() ? "<root>" : where, "expected a mapping");
     for (const auto& kv : n) {
+      // A key that is itself a mapping or a list (`{a: 1}: 2`) is no field name; as<string>()
+      // would throw a YAML exception past the reader (found by mission_file_fuzz).
+      if (!kv.first.IsScalar())
+        throw FormatError(file, where.empty() ? "<root>" : where, "keys must be plain names");
       const auto key = kv.first.as<std::string>();
       if (!allowed.count(key)) throw FormatError(file, where.empty() ? key : where + "." + key, "unknown key");
     }

@@ -19,6 +19,7 @@
 #include "canopy/map/io.hpp"
 #include "canopy/map/world.hpp"
 #include "canopy/search/plan_io.hpp"
+#include "canopy/sim/mission_file.hpp"
 
 namespace {
 
@@ -144,3 +145,14 @@ TEST(FuzzRegressions, WorldTreeFarOutsideBounds) {
 }
 
 }  // namespace
+
+// mission_file_fuzz (in CI): a mapping used as a key, `{ ...: 01ption.5}:`, made the key check's
+// as<string>() throw a YAML exception out of the reader (std::terminate in the fuzzer). It is a
+// FormatError now.
+TEST(FuzzRegressionsMission, AMappingAsAKeyIsAFormatError) {
+  std::ifstream in(input_path("mission_mapping_key.yaml"), std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_THROW((void)canopy::parse_mission_file(ss.str(), "mission_mapping_key.yaml", "."), canopy::FormatError);
+  EXPECT_THROW((void)canopy::parse_mission_file("{a: 1}: 2\n", "inline", "."), canopy::FormatError);
+}

@@ -1,0 +1,2 @@
+description: everyry key of a mission ¢¢¢¢¢¢¢¢¢¢¢¢¢¢¢¢¢¢¢¢¢
+{ :uWmadesMcrix: 01ption.5}:
