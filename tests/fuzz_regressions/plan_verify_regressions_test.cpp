@@ -4,6 +4,8 @@
 // (undefined behaviour). verify_plan must answer quickly with a failed verdict naming why.
 #include <gtest/gtest.h>
 
+#include "common/test_helpers.hpp"
+
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,26 +19,14 @@
 #include "canopy/search/plan_io.hpp"
 #include "canopy/search/verify.hpp"
 
+using canopy::test::with_watchdog;
+
 namespace {
 
 std::string input(const std::string& name) {
   return std::string(CANOPY_SOURCE_DIR) + "/tests/fuzz_regressions/inputs/" + name;
 }
 
-/// Runs f on its own thread; a hang ends the test executable after `seconds`.
-template <class F>
-void with_watchdog(const char* what, int seconds, F f) {
-  auto done = std::make_shared<std::promise<void>>();
-  auto finished = done->get_future();
-  std::thread([done, f]() mutable {
-    f();
-    done->set_value();
-  }).detach();
-  if (finished.wait_for(std::chrono::seconds(seconds)) != std::future_status::ready) {
-    std::fprintf(stderr, "FAILED: %s did not finish within %d s (a hang)\n", what, seconds);
-    std::_Exit(1);
-  }
-}
 
 canopy::VerifyReport verify_file(const std::string& name) {
   const canopy::PlanFile pf = canopy::read_plan_json(input(name));

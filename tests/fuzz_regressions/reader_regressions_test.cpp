@@ -4,6 +4,8 @@
 // Before the fixes these inputs hung, allocated gigabytes, or hit undefined behaviour.
 #include <gtest/gtest.h>
 
+#include "common/test_helpers.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +23,8 @@
 #include "canopy/search/plan_io.hpp"
 #include "canopy/sim/mission_file.hpp"
 
+using canopy::test::with_watchdog;
+
 namespace {
 
 std::string input_path(const std::string& name) { return std::string(CANOPY_SOURCE_DIR) + "/tests/fuzz_regressions/inputs/" + name; }
@@ -33,21 +37,6 @@ std::string read_input(const std::string& name) {
   return ss.str();
 }
 
-/// Runs f on its own thread; a hang (the bug some of these inputs caused) ends the test
-/// executable after `seconds` instead of blocking the suite until the ctest timeout.
-template <class F>
-void with_watchdog(const char* what, int seconds, F f) {
-  auto done = std::make_shared<std::promise<void>>();
-  auto finished = done->get_future();
-  std::thread([done, f]() mutable {
-    f();
-    done->set_value();
-  }).detach();
-  if (finished.wait_for(std::chrono::seconds(seconds)) != std::future_status::ready) {
-    std::fprintf(stderr, "FAILED: %s did not finish within %d s (a hang)\n", what, seconds);
-    std::_Exit(1);
-  }
-}
 
 template <class F>
 canopy::FormatError expect_format_error(F&& f) {

@@ -1,19 +1,12 @@
 // The local goal on the path, at the edge of the world as well as in the open.
 #include <gtest/gtest.h>
 
+#include "common/test_helpers.hpp"
+
 #include "canopy/mission/local_window.hpp"
 
 using namespace canopy;
-
-namespace {
-
-VecX v2(double x, double y) {
-  VecX p(2);
-  p << x, y;
-  return p;
-}
-
-}  // namespace
+using canopy::test::v2;
 
 TEST(LocalGoal, WherethePathLeavesTheShrunkWindow) {
   const OccupancyGrid window(2, v2(0, 0), 0.1, {200, 200, 1});  // 20 m x 20 m, free

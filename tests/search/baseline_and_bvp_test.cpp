@@ -3,6 +3,8 @@
 // The plans on the authors' forest map with built lattices are in plan_heavy_test.cpp.
 #include <gtest/gtest.h>
 
+#include "common/test_helpers.hpp"
+
 #include <cmath>
 #include <random>
 
@@ -13,14 +15,10 @@
 #include "search_test_util.hpp"
 
 using namespace canopy;
+using canopy::test::v2;
 
 namespace {
 
-VecX v2(double x, double y) {
-  VecX p(2);
-  p << x, y;
-  return p;
-}
 
 OccupancyGrid free_map(double L = 10, double res = 0.1) {
   return OccupancyGrid(2, v2(-L, -L), res, {static_cast<int>(2 * L / res), static_cast<int>(2 * L / res), 1});

@@ -4,6 +4,8 @@
 // input-sampling baseline at the same limits; every plan must pass verify_plan.
 #include <gtest/gtest.h>
 
+#include "common/test_helpers.hpp"
+
 #include <filesystem>
 
 #include "canopy/lattice/builder.hpp"
@@ -14,17 +16,13 @@
 #include "canopy/search/verify.hpp"
 
 using namespace canopy;
+using canopy::test::v2;
 
 namespace {
 
 // The dense-clutter lattice shipped for maps like this one (also bench/plan_bench.cpp).
 constexpr const char* kTreesConfig = CANOPY_SOURCE_DIR "/data/lattices/trees2d.yaml";
 
-VecX v2(double x, double y) {
-  VecX p(2);
-  p << x, y;
-  return p;
-}
 
 }  // namespace
 
