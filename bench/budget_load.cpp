@@ -12,6 +12,8 @@
 #include <thread>
 #include <vector>
 
+#include <time.h>
+
 #include "search/soak_driver.hpp"
 
 namespace {
@@ -21,6 +23,13 @@ double quantile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   const auto i = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
   return v[std::min(i, v.size() - 1)];
+}
+
+// CPU time of the calling thread: the part of a plan's wall time it actually ran.
+double thread_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
 }
 
 }  // namespace
@@ -73,6 +82,10 @@ int main(int argc, char** argv) {
   req.goal.tolerance = 0.5;
   req.budget.wall_ms = budget_ms;
   std::vector<double> over[2];
+  std::vector<double> waited[2];  // wall minus thread CPU time: descheduled, not planning
+  std::vector<double> checks[2];  // point queries per plan: the work done, independent of the clock
+  int worst_i[2] = {-1, -1};
+  double worst_ms[2] = {-1, -1};
   int not_budget[2] = {0, 0};
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<double> pos(-40.0, 10.0);
@@ -83,11 +96,15 @@ int main(int argc, char** argv) {
     VecX s(2);
     s << pos(rng), pos(rng);
     req.start = State::at_rest(s, 3);
+    const double c0 = thread_cpu_ms();
     const auto t0 = std::chrono::steady_clock::now();
     const PlanResult r = p.plan(req);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    waited[which].push_back(std::max(0.0, ms - (thread_cpu_ms() - c0)));
     if (r.status != PlanStatus::budget_exhausted) ++not_budget[which];
     over[which].push_back(ms - budget_ms);
+    checks[which].push_back(static_cast<double>(r.stats.collision_checks));
+    if (ms > worst_ms[which]) worst_ms[which] = ms, worst_i[which] = i;
   }
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_all).count();
   stop = true;
@@ -95,17 +112,33 @@ int main(int argc, char** argv) {
 
   std::printf("budget %.3f ms, %d plans, %d thread(s) spinning meanwhile (%.2e spins)\n\n", budget_ms, n, load_threads,
               static_cast<double>(spins.load()));
-  std::printf("| planner | plans | not stopped by the budget | median overrun [ms] | p99 [ms] | max [ms] |\n");
-  std::printf("|---|---|---|---|---|---|\n");
+  std::printf(
+      "| planner | plans | not stopped by the budget | median overrun [ms] | p99 [ms] | max [ms] | max descheduled "
+      "[ms] |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
   const char* names[2] = {"lattice (12 vertices)", "input-sampling"};
-  std::vector<double> all;
+  std::vector<double> all, all_waited;
   for (int w = 0; w < 2; ++w) {
-    std::printf("| %s | %zu | %d | %.3f | %.3f | %.3f |\n", names[w], over[w].size(), not_budget[w],
-                quantile(over[w], 0.5), quantile(over[w], 0.99), *std::max_element(over[w].begin(), over[w].end()));
+    std::printf("| %s | %zu | %d | %.3f | %.3f | %.3f | %.3f |\n", names[w], over[w].size(), not_budget[w],
+                quantile(over[w], 0.5), quantile(over[w], 0.99), *std::max_element(over[w].begin(), over[w].end()),
+                *std::max_element(waited[w].begin(), waited[w].end()));
     all.insert(all.end(), over[w].begin(), over[w].end());
+    all_waited.insert(all_waited.end(), waited[w].begin(), waited[w].end());
   }
-  std::printf("| all | %zu | %d | %.3f | %.3f | %.3f |\n", all.size(), not_budget[0] + not_budget[1], quantile(all, 0.5),
-              quantile(all, 0.99), *std::max_element(all.begin(), all.end()));
+  std::printf("| all | %zu | %d | %.3f | %.3f | %.3f | %.3f |\n", all.size(), not_budget[0] + not_budget[1],
+              quantile(all, 0.5), quantile(all, 0.99), *std::max_element(all.begin(), all.end()),
+              *std::max_element(all_waited.begin(), all_waited.end()));
+  // The worst overrun once the descheduled time is taken out: what the planner itself ran past.
+  double worst_cpu = 0;
+  for (std::size_t i = 0; i < all.size(); ++i) worst_cpu = std::max(worst_cpu, all[i] - all_waited[i]);
+  std::printf("\nworst overrun minus descheduled time: %.3f ms\n", worst_cpu);
+  // If the slowest plan did no more work than a typical one, the time went to the machine
+  // (preemption of the VM, page faults), not to work the planner did past its deadline.
+  for (int w = 0; w < 2; ++w) {
+    const auto k = static_cast<std::size_t>(worst_i[w] / 2);
+    std::printf("%s: slowest plan #%d took %.3f ms for %.0f point queries (median plan %.0f)\n", names[w], worst_i[w],
+                worst_ms[w], checks[w][k], quantile(checks[w], 0.5));
+  }
   std::printf("\ntotal %.1f s\n", total_s);
   return 0;
 }
