@@ -55,13 +55,18 @@ int run_forest_mission(const SuiteOptions& o, const ForestMissionParams& p);
 struct DensitySweepParams {
   std::string default_lattice = "data/lattices/fig2.yaml";
   std::vector<double> corridors{12, 8.13, 5, 3.5, 2.5, 1.91, 1.5};  ///< average corridor width [m], sparse to dense
+  /// Tree densities [trees/m^2], sparse to dense; when given they replace `corridors`: the
+  /// forests are then drawn at these densities and the sweep's axis is the density.
+  std::vector<double> tree_densities;
   double length = 50, width = 20;
   std::vector<int> baseline_levels{1, 2};
   int densities = 0;  ///< use only the first N densities (0: all)
   MissionSetup mission;
   DensitySweepParams() { mission.max_time = 60; }
 };
-ForestConfig density_sweep_world(const DensitySweepParams& p, double corridor, std::uint64_t seed);
+/// The forest of one density-sweep run: `target` is a corridor width [m], or a density
+/// [trees/m^2] when `p.tree_densities` is set.
+ForestConfig density_sweep_world(const DensitySweepParams& p, double target, std::uint64_t seed);
 int run_density_sweep(const SuiteOptions& o, const DensitySweepParams& p);
 
 }  // namespace canopy::cli::bench

@@ -113,7 +113,10 @@ const Registration reg("bench", [](CLI::App& app) {
                      *o, "--seeds", "forests per density (default 20)");
     c->add_option("--lattice", o->lattice, "build config (.yaml) or lattice file")->default_str(p->default_lattice);
     c->add_option("--densities", p->densities, "use only the first N densities (sparse first)");
-    c->add_option("--corridors", p->corridors, "average corridor widths [m], sparse to dense");
+    auto* corridors = c->add_option("--corridors", p->corridors, "average corridor widths [m], sparse to dense");
+    c->add_option("--trees-per-m2", p->tree_densities,
+                  "tree densities [trees/m^2], sparse to dense (instead of --corridors)")
+        ->excludes(corridors);
     c->add_option("--length", p->length, "forest length [m]")->capture_default_str();
     c->add_option("--baseline-levels", p->baseline_levels, "input-sampling baselines: n (2n+1 inputs per axis)")
         ->capture_default_str();

@@ -18,7 +18,8 @@ def main(data_path, out_path):
     with open(data_path) as f:
         d = json.load(f)
     s = d["setup"]
-    corr = np.array(d["corridors"], dtype=float)
+    by_density = d.get("axis") == "trees_per_m2"
+    corr = np.array(d["targets"] if "targets" in d else d["corridors"], dtype=float)
     fig, axes = plt.subplots(1, 2, figsize=(15, 6))
     lattices = [p for p in d["planners"] if p["kind"] == "lattice"]
     cmap = plt.get_cmap("viridis")
@@ -40,11 +41,26 @@ def main(data_path, out_path):
         axes[1].plot(corr, arr(p["mean_speed_solved_median"]), label=label, **styles[p["name"]])
     for ax in axes:
         ax.set_xscale("log")
-        ax.invert_xaxis()
+        if not by_density:
+            ax.invert_xaxis()  # wide corridors (sparse) on the left
         ax.set_xticks(corr)
         ax.set_xticklabels([f"{c:g}" for c in corr])
         ax.minorticks_off()
-        ax.set_xlabel("average corridor width [m]  (denser →)")
+        if by_density:
+            ax.set_xlabel("tree density [trees/m²]  (denser →)")
+            # The measured corridor width (mean nearest-neighbour surface gap) under each density.
+            mc = d.get("corridor_measured")
+            if mc:
+                top = ax.twiny()
+                top.set_xscale("log")
+                top.set_xlim(ax.get_xlim())
+                top.set_xticks(corr)
+                top.set_xticklabels([f"{c:.2g}" for c in mc], fontsize=8, color="0.35")
+                top.minorticks_off()
+                top.set_xlabel("mean nearest-neighbour gap between trunks [m] (the generator's corridor width)",
+                               fontsize=8, color="0.35")
+        else:
+            ax.set_xlabel("average corridor width [m]  (denser →)")
         ax.grid(True, alpha=0.3)
     axes[0].set_ylim(-0.03, 1.03)
     axes[0].set_ylabel("success rate")

@@ -328,6 +328,45 @@ TEST(BenchDensitySweep, RunsCsvStructureAndInvariants) {
   fs::remove_all(dir);
 }
 
+// The sweep by tree density: forests drawn at the given densities, the density columns filled
+// and the corridor target left empty; the summary names its axis.
+TEST(BenchDensitySweep, ByTreeDensity) {
+  const fs::path dir = fresh_dir("density_d");
+  const CmdResult r = canopy("bench density-sweep --quiet --no-figures --lattice " + kLattice +
+                             " --seeds 1 --trees-per-m2 0.02 0.1 --length 20 --max-time 30 --baseline-levels 1 -o " +
+                             dir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("by tree density"), std::string::npos) << r.output;
+  const Table t = read_csv(dir / "runs.csv");
+  expect_common_structure(t);
+  // 2 densities x 1 seed x (adaptive + 4 members + 1 baseline).
+  ASSERT_EQ(t.rows.size(), 12u);
+  std::map<double, int> per_target;
+  for (const auto& row : t.rows) {
+    EXPECT_EQ(row.at("corridor_target"), "");
+    const double target = number(row.at("density_target"));
+    ++per_target[target];
+    // Drawn at the density asked for: the tree count is rounded, so the density is within
+    // half a tree per forest area (20 m x 20 m) of the target.
+    EXPECT_NEAR(number(row.at("density")), target, 0.5 / 400 + 1e-9) << row.at("planner");
+    EXPECT_GT(number(row.at("corridor_measured")), 0.0);
+    EXPECT_NE(row.at("outcome"), "collision");
+    if (row.at("success") != "true") {
+      EXPECT_EQ(row.at("mission_time"), "");
+    }
+  }
+  EXPECT_EQ(per_target, (std::map<double, int>{{0.02, 6}, {0.1, 6}}));
+  success_rates(t);
+  const auto s = read_json(dir / "summary.json");
+  EXPECT_EQ(s["axis"], "trees_per_m2");
+  EXPECT_EQ(s["targets"], nlohmann::json::array({0.02, 0.1}));
+  EXPECT_FALSE(s.contains("corridors"));
+  ASSERT_EQ(s["corridor_measured"].size(), 2u);
+  // Denser forests have narrower nearest-neighbour gaps.
+  EXPECT_GT(s["corridor_measured"][0].get<double>(), s["corridor_measured"][1].get<double>());
+  fs::remove_all(dir);
+}
+
 TEST(BenchSpeed, OneTableOfEveryBenchmark) {
   const fs::path dir = fresh_dir("speed");
   const CmdResult r = canopy("bench speed --quiet --no-figures --lattice " + kLattice + " --seeds 1 --small-config " + kLattice +

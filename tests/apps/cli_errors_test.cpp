@@ -235,7 +235,11 @@ std::vector<Case> cases() {
       {"bench_output_dir", "bench dispersion-sweep -o " + f("map.yaml") + " --lattice " + lat, 2,
        "bench: cannot create the output directory " + f("map.yaml")},
       {"bench_corridors", "bench density-sweep -o " + f("bench") + " --lattice " + lat + " --corridors -1", 2,
-       "density-sweep: corridor widths must be positive, got -1"},
+       "density-sweep: corridor widths must be positive and finite, got -1"},
+      {"bench_tree_density", "bench density-sweep -o " + f("bench") + " --lattice " + lat + " --trees-per-m2 0.1 0", 2,
+       "density-sweep: tree densities must be positive and finite, got 0"},
+      {"bench_density_axes", "bench density-sweep -o " + f("bench") + " --lattice " + lat + " --corridors 3 --trees-per-m2 0.1",
+       2, "--corridors excludes --trees-per-m2"},
   };
 }
 
