@@ -14,6 +14,13 @@
 
 namespace canopy::cli::bench {
 
+/// A 2D point or vector (the suites' worlds, starts and goals).
+inline VecX v2(double x, double y) {
+  VecX v(2);
+  v << x, y;
+  return v;
+}
+
 /// Options shared by every suite.
 struct SuiteOptions {
   std::filesystem::path out_dir;  ///< -o DIR (created)

@@ -19,17 +19,7 @@
 
 namespace canopy::cli::bench {
 
-namespace {
-
 using nlohmann::json;
-
-VecX v2(double x, double y) {
-  VecX v(2);
-  v << x, y;
-  return v;
-}
-
-}  // namespace
 
 ForestConfig density_sweep_world(const DensitySweepParams& p, double target, std::uint64_t seed) {
   ForestConfig c;

@@ -28,12 +28,6 @@ namespace {
 
 using nlohmann::json;
 
-VecX v2(double x, double y) {
-  VecX v(2);
-  v << x, y;
-  return v;
-}
-
 struct Run {
   PlanStatus status = PlanStatus::invalid_request;
   double cost = kInf, duration = kInf, path_length = kInf;

@@ -24,12 +24,6 @@ namespace {
 
 using nlohmann::json;
 
-VecX v2(double x, double y) {
-  VecX v(2);
-  v << x, y;
-  return v;
-}
-
 json band(const std::vector<std::vector<double>>& series, std::size_t n) {
   json med = json::array(), lo = json::array(), hi = json::array();
   for (std::size_t i = 0; i < n; ++i) {

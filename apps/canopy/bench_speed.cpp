@@ -36,11 +36,6 @@ using Clock = std::chrono::steady_clock;
 
 double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
 
-VecX v2(double x, double y) {
-  VecX v(2);
-  v << x, y;
-  return v;
-}
 
 struct Sample {
   Sample(std::string b, int r, bool s, double v, std::string u, std::uint64_t e = 0, std::uint64_t c = 0,
