@@ -51,7 +51,9 @@ int run_density_sweep(const SuiteOptions& o, const DensitySweepParams& p) {
   const Lattice lat = load_lattice_or_build(lattice_path, o.quiet);
   const int seeds = o.runs > 0 ? o.runs : 20;
   const auto guard = limit_threads(o.threads);
-  const std::vector<PlannerSpec> specs = planner_specs(lat, true, p.baseline_levels);
+  const SlowerFamilies slower = load_slower_families(p.slower_families, lat, o.quiet);
+  const std::vector<PlannerSpec> specs =
+      select_planners(planner_specs(lat, true, p.baseline_levels, slower.refs()), p.planners);
   const std::size_t np = specs.size(), nd = targets.size(), ns = static_cast<std::size_t>(seeds);
 
   std::vector<World> worlds(nd * ns);
@@ -97,6 +99,7 @@ int run_density_sweep(const SuiteOptions& o, const DensitySweepParams& p) {
   summary["suite"] = "density-sweep";
   summary["seeds"] = seeds;
   summary["lattice"] = lattice_path;
+  summary["slower_families"] = p.slower_families;
   summary["axis"] = by_density ? "trees_per_m2" : "corridor_width";
   summary["targets"] = targets;
   if (!by_density) summary["corridors"] = targets;

@@ -59,7 +59,9 @@ int run_forest_mission(const SuiteOptions& o, const ForestMissionParams& p) {
   const Lattice lat = load_lattice_or_build(lattice_path, o.quiet);
   const int seeds = o.runs > 0 ? o.runs : 20;
   const auto guard = limit_threads(o.threads);
-  const std::vector<PlannerSpec> specs = planner_specs(lat, false, p.baseline_levels);
+  const SlowerFamilies slower = load_slower_families(p.slower_families, lat, o.quiet);
+  const std::vector<PlannerSpec> specs =
+      select_planners(planner_specs(lat, false, p.baseline_levels, slower.refs()), p.planners);
   const std::size_t np = specs.size();
 
   std::vector<World> worlds(static_cast<std::size_t>(seeds));
@@ -114,6 +116,7 @@ int run_forest_mission(const SuiteOptions& o, const ForestMissionParams& p) {
   summary["suite"] = "forest-mission";
   summary["seeds"] = seeds;
   summary["lattice"] = lattice_path;
+  summary["slower_families"] = p.slower_families;
   summary["time"] = grid;
   summary["setup"] = {{"length", p.length},
                       {"width", p.width},

@@ -1,6 +1,9 @@
 #include "bench_mission.hpp"
 
+#include "bench_common.hpp"
+
 #include <cmath>
+#include <filesystem>
 #include <fmt/format.h>
 
 #include "canopy/adaptive/adaptive_planner.hpp"
@@ -31,7 +34,9 @@ std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, const Lattice& la
     case PlannerSpec::Kind::adaptive: {
       AdaptivePlannerOptions ao;
       ao.ms_per_check = s.ms_per_check;
-      return std::make_unique<AdaptivePlanner>(AdaptivePlanner::from_lattices({{"main", &lat}}, ao));
+      std::vector<std::pair<std::string, const Lattice*>> families{{"main", &lat}};
+      families.insert(families.end(), spec.slower_families.begin(), spec.slower_families.end());
+      return std::make_unique<AdaptivePlanner>(AdaptivePlanner::from_lattices(families, ao));
     }
     case PlannerSpec::Kind::lattice:
       return std::make_unique<LatticePlanner>(lat.graph(spec.vertices));
@@ -50,12 +55,18 @@ std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, const Lattice& la
   throw InvalidArgument("bench: unknown planner kind");
 }
 
-std::vector<PlannerSpec> planner_specs(const Lattice& lat, bool fixed_members, const std::vector<int>& baseline_levels) {
+std::vector<PlannerSpec> planner_specs(const Lattice& lat, bool fixed_members, const std::vector<int>& baseline_levels,
+                                       const std::vector<std::pair<std::string, const Lattice*>>& slower_families) {
   std::vector<PlannerSpec> v;
   PlannerSpec a;
   a.kind = PlannerSpec::Kind::adaptive;
   a.name = "adaptive";
   v.push_back(a);
+  if (!slower_families.empty()) {
+    a.name = "adaptive-families";
+    a.slower_families = slower_families;
+    v.push_back(a);
+  }
   if (fixed_members) {
     for (auto k : lat.family) {
       PlannerSpec l;
@@ -89,6 +100,48 @@ MissionRun fly(const World& world, const PlannerSpec& spec, const Lattice& lat, 
     run.result.message = e.what();
   }
   return run;
+}
+
+std::vector<PlannerSpec> select_planners(const std::vector<PlannerSpec>& specs, const std::vector<std::string>& names) {
+  if (names.empty()) return specs;
+  std::string known;
+  for (const auto& s : specs) known += (known.empty() ? "" : ", ") + s.name;
+  for (const auto& n : names) {
+    bool found = false;
+    for (const auto& s : specs) found = found || s.name == n;
+    if (!found) throw InvalidArgument(fmt::format("bench: --planners: no planner '{}' here (known: {})", n, known));
+  }
+  std::vector<PlannerSpec> out;
+  for (const auto& s : specs)
+    for (const auto& n : names)
+      if (s.name == n) {
+        out.push_back(s);
+        break;
+      }
+  return out;
+}
+
+std::vector<std::pair<std::string, const Lattice*>> SlowerFamilies::refs() const {
+  std::vector<std::pair<std::string, const Lattice*>> v;
+  for (std::size_t i = 0; i < lattices.size(); ++i) v.emplace_back(names[i], &lattices[i]);
+  return v;
+}
+
+SlowerFamilies load_slower_families(const std::vector<std::string>& paths, const Lattice& main, bool quiet) {
+  SlowerFamilies f;
+  const Dynamics& d0 = main.params.dynamics;
+  for (const auto& path : paths) {
+    Lattice lat = load_lattice_or_build(path, quiet);
+    const Dynamics& d = lat.params.dynamics;
+    if (d.dim != d0.dim)
+      throw FormatError(path, "dim", fmt::format("slower family is {}D but the main lattice is {}D", d.dim, d0.dim));
+    if (d.order != d0.order)
+      throw FormatError(path, "order",
+                        fmt::format("slower family has order q = {} but the main lattice q = {}", d.order, d0.order));
+    f.lattices.push_back(std::move(lat));
+    f.names.push_back(std::filesystem::path(path).stem().string());
+  }
+  return f;
 }
 
 std::vector<double> distance_on_grid(const SimResult& r, const std::vector<double>& grid) {

@@ -34,13 +34,19 @@ struct PlannerSpec {
   std::size_t vertices = 0;   ///< lattice: family member
   int levels = 1;             ///< baseline: 2n+1 input levels per axis
   double u_max = 2.0;         ///< baseline: largest input per axis
+  /// adaptive: families after the main lattice's (slower speed limits, for when no member of
+  /// the main family serves); the lattices are shared, owned by the suite.
+  std::vector<std::pair<std::string, const Lattice*>> slower_families;
 };
 /// The planner of `spec`: lattices from `lat` (shared graphs), the baseline with the
 /// lattice's limits and rho.
 std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, const Lattice& lat, const MissionSetup& s);
 
-/// Adaptive, then every fixed family member (sparsest first), then the baseline at `levels`.
-std::vector<PlannerSpec> planner_specs(const Lattice& lat, bool fixed_members, const std::vector<int>& baseline_levels);
+/// Adaptive, then (when `slower_families` is not empty) "adaptive-families" with those families
+/// after the main one, then every fixed family member (sparsest first), then the baseline at
+/// `levels`.
+std::vector<PlannerSpec> planner_specs(const Lattice& lat, bool fixed_members, const std::vector<int>& baseline_levels,
+                                       const std::vector<std::pair<std::string, const Lattice*>>& slower_families = {});
 
 /// What a suite keeps of one mission.
 struct MissionRun {
@@ -52,6 +58,19 @@ struct MissionRun {
 };
 MissionRun fly(const World& world, const PlannerSpec& spec, const Lattice& lat, const MissionSetup& s,
                std::uint64_t seed);
+
+/// The specs whose names are in `names` (all when empty), in the order of `specs`; an unknown
+/// name is an InvalidArgument that lists the known ones.
+std::vector<PlannerSpec> select_planners(const std::vector<PlannerSpec>& specs, const std::vector<std::string>& names);
+
+/// The lattices of `--slower-family` (files or build configs), loaded once and shared by every
+/// run; each must have the main lattice's dimension and order.
+struct SlowerFamilies {
+  std::vector<Lattice> lattices;
+  std::vector<std::string> names;  ///< file stems
+  std::vector<std::pair<std::string, const Lattice*>> refs() const;
+};
+SlowerFamilies load_slower_families(const std::vector<std::string>& paths, const Lattice& main, bool quiet);
 
 /// Distance to goal at each time of `grid` (held at its last value after the mission ends).
 std::vector<double> distance_on_grid(const SimResult& r, const std::vector<double>& grid);

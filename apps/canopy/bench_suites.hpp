@@ -46,6 +46,8 @@ struct ForestMissionParams {
   double length = 100, width = 20;  ///< forest [0, length] x [0, width] [m]; sparse half first
   double sparse_corridor = 8.13, dense_corridor = 1.91;  ///< average corridor width of each half [m]
   std::vector<int> baseline_levels{1};  ///< input-sampling baseline(s): n, 2n+1 levels per axis
+  std::vector<std::string> slower_families;  ///< lattices of an extra "adaptive-families" planner
+  std::vector<std::string> planners;         ///< run only these (names as in runs.csv); empty: all
   MissionSetup mission;
 };
 ForestConfig forest_mission_world(const ForestMissionParams& p, std::uint64_t seed);
@@ -61,6 +63,8 @@ struct DensitySweepParams {
   double length = 50, width = 20;
   std::vector<int> baseline_levels{1, 2};
   int densities = 0;  ///< use only the first N densities (0: all)
+  std::vector<std::string> slower_families;  ///< lattices of an extra "adaptive-families" planner
+  std::vector<std::string> planners;         ///< run only these (names as in runs.csv); empty: all
   MissionSetup mission;
   DensitySweepParams() { mission.max_time = 60; }
 };

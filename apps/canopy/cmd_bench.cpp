@@ -99,6 +99,11 @@ const Registration reg("bench", [](CLI::App& app) {
     c->add_option("--width", p->width, "forest width [m]")->capture_default_str();
     c->add_option("--baseline-levels", p->baseline_levels, "input-sampling baselines: n (2n+1 inputs per axis)")
         ->capture_default_str();
+    c->add_option("--slower-family", p->slower_families,
+                  "lattice (file or build config) of a slower family; repeat for more. Adds the planner "
+                  "adaptive-families: the main lattice's family, then these");
+    c->add_option("--planners", p->planners,
+                  "run only these planners (names as in runs.csv, e.g. adaptive input-sampling-3x3); default all");
     mission_options(c, p->mission);
     c->callback([o, p] {
       prepare(*o);
@@ -120,6 +125,11 @@ const Registration reg("bench", [](CLI::App& app) {
     c->add_option("--length", p->length, "forest length [m]")->capture_default_str();
     c->add_option("--baseline-levels", p->baseline_levels, "input-sampling baselines: n (2n+1 inputs per axis)")
         ->capture_default_str();
+    c->add_option("--slower-family", p->slower_families,
+                  "lattice (file or build config) of a slower family; repeat for more. Adds the planner "
+                  "adaptive-families: the main lattice's family, then these");
+    c->add_option("--planners", p->planners,
+                  "run only these planners (names as in runs.csv, e.g. adaptive input-sampling-3x3); default all");
     mission_options(c, p->mission);
     c->callback([o, p] {
       prepare(*o);

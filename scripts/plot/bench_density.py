@@ -29,7 +29,10 @@ def main(data_path, out_path):
     bi = 0
     for p in d["planners"]:
         if p["kind"] == "adaptive":
-            styles[p["name"]] = dict(color="C3", ls="-", marker="D", lw=2.8, ms=6)
+            # "adaptive": the main family only; "adaptive-families": with slower families.
+            slower = p["name"] != "adaptive"
+            styles[p["name"]] = dict(color="C1" if slower else "C3", ls="-", marker="P" if slower else "D",
+                                     lw=2.8, ms=7 if slower else 6)
         elif p["kind"] == "baseline":
             styles[p["name"]] = dict(color=["k", "0.5"][bi % 2], ls="--", marker="s", lw=1.6, ms=5)
             bi += 1

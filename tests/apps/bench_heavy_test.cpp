@@ -291,6 +291,45 @@ TEST(BenchForestMission, RunsCsvStructureAndInvariants) {
   fs::remove_all(dir);
 }
 
+// --slower-family adds the planner adaptive-families (the main family, then the slower ones);
+// --planners runs only the named planners, in the suite's order.
+TEST(BenchForestMission, SlowerFamiliesAndPlannerSelection) {
+  const fs::path dir = fresh_dir("forest_fam");
+  // A slower copy of the test lattice: half its speed limit.
+  std::string cfg;
+  {
+    std::ifstream in(kLattice);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    cfg = ss.str();
+  }
+  const auto at = cfg.find("vmax: 3");
+  ASSERT_NE(at, std::string::npos);
+  cfg.replace(at, 7, "vmax: 1.5");
+  fs::create_directories(dir);
+  const fs::path slow = dir / "test2d_slow.yaml";
+  std::ofstream(slow) << cfg;
+  ASSERT_TRUE(fs::exists(slow));
+  const CmdResult r = canopy("bench forest-mission --quiet --no-figures --lattice " + kLattice + " --slower-family " +
+                             slow.string() + " --planners input-sampling-3x3 adaptive-families" +
+                             " --seeds 2 --length 24 --width 12 --max-time 40 -o " + dir.string() + "/out");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Table t = read_csv(dir / "out" / "runs.csv");
+  expect_common_structure(t);
+  ASSERT_EQ(t.rows.size(), 4u);  // 2 forests x 2 planners
+  // The suite's order (adaptive-families before the baseline), not the order asked for.
+  EXPECT_EQ(t.rows[0].at("planner"), "adaptive-families");
+  EXPECT_EQ(t.rows[1].at("planner"), "input-sampling-3x3");
+  for (const auto& row : t.rows) {
+    EXPECT_NE(row.at("outcome"), "error") << row.at("message");
+    EXPECT_NE(row.at("outcome"), "collision");
+  }
+  const auto s = read_json(dir / "out" / "summary.json");
+  ASSERT_EQ(s["slower_families"].size(), 1u);
+  EXPECT_EQ(s["planners"].size(), 2u);
+  fs::remove_all(dir);
+}
+
 TEST(BenchDensitySweep, RunsCsvStructureAndInvariants) {
   const fs::path dir = fresh_dir("density");
   const CmdResult r = canopy("bench density-sweep --quiet --no-figures --lattice " + kLattice +
