@@ -29,6 +29,20 @@ SimConfig sim_config(const MissionSetup& s, int dim) {
   return c;
 }
 
+InputSamplingOptions baseline_options(const Lattice& lat, int levels, double u_max) {
+  InputSamplingOptions io;
+  io.dim = lat.params.dynamics.dim;
+  io.limits = lat.params.dynamics.limits;
+  io.rho = lat.params.rho;
+  io.control = lat.params.dynamics.order == 2 ? ControlKind::acc : ControlKind::jerk;
+  io.levels = levels;
+  io.u_max = u_max;
+  if (std::isfinite(io.limits.amax))
+    io.u_max = std::min(io.u_max, io.control == ControlKind::acc ? io.limits.amax : io.limits.amax / io.dt);
+  if (io.control == ControlKind::jerk && std::isfinite(io.limits.jmax)) io.u_max = std::min(io.u_max, io.limits.jmax);
+  return io;
+}
+
 std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, const Lattice& lat, const MissionSetup& s) {
   switch (spec.kind) {
     case PlannerSpec::Kind::adaptive: {
@@ -40,17 +54,8 @@ std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, const Lattice& la
     }
     case PlannerSpec::Kind::lattice:
       return std::make_unique<LatticePlanner>(lat.graph(spec.vertices));
-    case PlannerSpec::Kind::baseline: {
-      InputSamplingOptions io;
-      io.dim = lat.params.dynamics.dim;
-      io.limits = lat.params.dynamics.limits;
-      io.rho = lat.params.rho;
-      io.control = lat.params.dynamics.order == 2 ? ControlKind::acc : ControlKind::jerk;
-      io.levels = spec.levels;
-      io.u_max = spec.u_max;
-      if (io.control == ControlKind::acc) io.u_max = std::min(io.u_max, io.limits.amax);
-      return std::make_unique<InputSamplingPlanner>(io);
-    }
+    case PlannerSpec::Kind::baseline:
+      return std::make_unique<InputSamplingPlanner>(baseline_options(lat, spec.levels, spec.u_max));
   }
   throw InvalidArgument("bench: unknown planner kind");
 }

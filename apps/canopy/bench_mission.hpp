@@ -8,6 +8,7 @@
 
 #include "canopy/lattice/lattice.hpp"
 #include "canopy/map/world.hpp"
+#include "canopy/search/input_sampling.hpp"
 #include "canopy/search/planner.hpp"
 #include "canopy/sim/simulator.hpp"
 
@@ -38,8 +39,14 @@ struct PlannerSpec {
   /// the main family serves); the lattices are shared, owned by the suite.
   std::vector<std::pair<std::string, const Lattice*>> slower_families;
 };
-/// The planner of `spec`: lattices from `lat` (shared graphs), the baseline with the
-/// lattice's limits and rho.
+/// The input-sampling baseline at the lattice's d, q, limits and rho with 2n+1 = 2 `levels` + 1
+/// inputs per axis. The largest input is `u_max`, capped so that one primitive from rest stays
+/// within amax (acceleration input: amax; jerk input: amax / dt) — above that every primitive
+/// but the zero input breaks the limit and the planner cannot leave its start.
+InputSamplingOptions baseline_options(const Lattice& lat, int levels, double u_max);
+
+/// The planner of `spec`: lattices from `lat` (shared graphs), the baseline of
+/// `baseline_options`.
 std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, const Lattice& lat, const MissionSetup& s);
 
 /// Adaptive, then (when `slower_families` is not empty) "adaptive-families" with those families

@@ -13,6 +13,7 @@
 #include <random>
 
 #include "bench_common.hpp"
+#include "bench_mission.hpp"
 #include "bench_suites.hpp"
 #include "canopy/adaptive/adaptive_planner.hpp"
 #include "canopy/bvp/bvp.hpp"
@@ -193,11 +194,7 @@ int run_speed(const SuiteOptions& o, const SpeedParams& p) {
       }
       add_row(name, "ms", fmt::format("{}; dispersion {:.4g}; {}", map_note, lat.dispersion(k), status));
     }
-    InputSamplingOptions io;
-    io.dim = dyn.dim;
-    io.limits = dyn.limits;
-    io.rho = lat.params.rho;
-    if (dyn.order == 2) io.control = ControlKind::acc;
+    const InputSamplingOptions io = baseline_options(lat, 1, 2.0);
     InputSamplingPlanner base(io);
     std::string status;
     for (int r = 0; r < reps; ++r) {
