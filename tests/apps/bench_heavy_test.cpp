@@ -425,4 +425,38 @@ TEST(BenchSpeed, OneTableOfEveryBenchmark) {
   fs::remove_all(dir);
 }
 
+// On a lattice with a low acceleration limit the baseline's jerk input is capped at amax / dt,
+// so that its primitives from rest stay within the limits: with test2d at amax 1.5 the cap is
+// 1.5 (the default u_max is 2) and the baseline expands far more than its start.
+TEST(BenchSpeed, BaselineInputCappedAtTheAccelerationLimit) {
+  const fs::path dir = fresh_dir("speed_amax");
+  fs::create_directories(dir);
+  std::string cfg;
+  {
+    std::ifstream in(kLattice);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    cfg = ss.str();
+  }
+  const auto at = cfg.find("amax: 3");
+  ASSERT_NE(at, std::string::npos);
+  cfg.replace(at, 7, "amax: 1.5");
+  const fs::path low = dir / "test2d_amax.yaml";
+  std::ofstream(low) << cfg;
+  ASSERT_TRUE(fs::exists(low));
+  const CmdResult r = canopy("bench speed --quiet --no-figures --lattice " + low.string() + " --seeds 1 --small-config " +
+                             kLattice + " --reference-dir " CANOPY_REFERENCE_DIR " -o " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("u_max 1.5"), std::string::npos) << r.output;
+  const Table t = read_csv(dir / "out" / "runs.csv");
+  bool seen = false;
+  for (const auto& row : t.rows)
+    if (row.at("planner") == "plan.input-sampling") {
+      seen = true;
+      EXPECT_GT(number(row.at("expansions")), 10.0);
+    }
+  EXPECT_TRUE(seen);
+  fs::remove_all(dir);
+}
+
 }  // namespace
