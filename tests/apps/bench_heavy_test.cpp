@@ -48,6 +48,21 @@ fs::path fresh_dir(const std::string& name) {
   return d;
 }
 
+// Writes the test lattice's build config to `path` (creating its directory) with the line
+// `from` replaced by `to`; false if the config has no such line or the file was not written.
+bool write_test_config_with(const fs::path& path, const std::string& from, const std::string& to) {
+  std::ifstream in(kLattice);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string cfg = ss.str();
+  const auto at = cfg.find(from);
+  if (at == std::string::npos) return false;
+  cfg.replace(at, from.size(), to);
+  fs::create_directories(path.parent_path());
+  std::ofstream(path) << cfg;
+  return fs::exists(path);
+}
+
 /// A parsed CSV with quoted fields; row[i] maps column name -> value.
 struct Table {
   std::vector<std::string> columns;
@@ -296,20 +311,8 @@ TEST(BenchForestMission, RunsCsvStructureAndInvariants) {
 TEST(BenchForestMission, SlowerFamiliesAndPlannerSelection) {
   const fs::path dir = fresh_dir("forest_fam");
   // A slower copy of the test lattice: half its speed limit.
-  std::string cfg;
-  {
-    std::ifstream in(kLattice);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    cfg = ss.str();
-  }
-  const auto at = cfg.find("vmax: 3");
-  ASSERT_NE(at, std::string::npos);
-  cfg.replace(at, 7, "vmax: 1.5");
-  fs::create_directories(dir);
   const fs::path slow = dir / "test2d_slow.yaml";
-  std::ofstream(slow) << cfg;
-  ASSERT_TRUE(fs::exists(slow));
+  ASSERT_TRUE(write_test_config_with(slow, "vmax: 3", "vmax: 1.5"));
   const CmdResult r = canopy("bench forest-mission --quiet --no-figures --lattice " + kLattice + " --slower-family " +
                              slow.string() + " --planners input-sampling-3x3 adaptive-families" +
                              " --seeds 2 --length 24 --width 12 --max-time 40 -o " + dir.string() + "/out");
@@ -430,20 +433,8 @@ TEST(BenchSpeed, OneTableOfEveryBenchmark) {
 // 1.5 (the default u_max is 2) and the baseline expands far more than its start.
 TEST(BenchSpeed, BaselineInputCappedAtTheAccelerationLimit) {
   const fs::path dir = fresh_dir("speed_amax");
-  fs::create_directories(dir);
-  std::string cfg;
-  {
-    std::ifstream in(kLattice);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    cfg = ss.str();
-  }
-  const auto at = cfg.find("amax: 3");
-  ASSERT_NE(at, std::string::npos);
-  cfg.replace(at, 7, "amax: 1.5");
   const fs::path low = dir / "test2d_amax.yaml";
-  std::ofstream(low) << cfg;
-  ASSERT_TRUE(fs::exists(low));
+  ASSERT_TRUE(write_test_config_with(low, "amax: 3", "amax: 1.5"));
   const CmdResult r = canopy("bench speed --quiet --no-figures --lattice " + low.string() + " --seeds 1 --small-config " +
                              kLattice + " --reference-dir " CANOPY_REFERENCE_DIR " -o " + (dir / "out").string());
   ASSERT_EQ(r.code, 0) << r.output;
