@@ -19,28 +19,16 @@
 #include <string>
 #include <vector>
 
+#include "common/cli_runner.hpp"
+
 namespace {
 
 namespace fs = std::filesystem;
 
 const std::string kLattice = CANOPY_SOURCE_DIR "/data/lattices/test2d.yaml";
 
-struct CmdResult {
-  int code = -1;
-  std::string output;
-};
-
-CmdResult canopy(const std::string& args) {
-  const std::string cmd = std::string(CANOPY_EXE) + " " + args + " 2>&1";
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using canopy::test::CmdResult;
+CmdResult canopy(const std::string& args) { return canopy::test::run_canopy(args); }
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("canopy_bench_test_" + std::to_string(::getpid()) + "_" + name);

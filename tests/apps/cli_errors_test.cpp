@@ -17,27 +17,15 @@
 #include "canopy/lattice/builder.hpp"
 #include "canopy/lattice/config.hpp"
 #include "canopy/lattice/io.hpp"
+#include "common/cli_runner.hpp"
+#include "common/test_helpers.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct CmdResult {
-  int code = -1;
-  std::string output;  ///< stdout and stderr
-};
-
-CmdResult run(const std::string& args) {
-  const std::string cmd = std::string(CANOPY_EXE) + " " + args + " 2>&1 </dev/null";
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p)) r.output += buf;
-  const int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using canopy::test::CmdResult;
+CmdResult run(const std::string& args) { return canopy::test::run_canopy(args); }
 
 void write(const fs::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::binary);
@@ -66,19 +54,7 @@ void make_fixtures() {
     const fs::path& d = dir();
     fs::remove_all(d);
     fs::create_directories(d);
-    const char* yaml = R"(dim: 2
-order: 3
-vmax: 3
-amax: 3
-rho: 10
-pmax: 1
-tiled: true
-dispersion: both_ways
-samples: 200
-seed: 5
-max_vertices: 8
-family: [4, 8]
-)";
+    const std::string yaml = canopy::test::small_lattice_yaml(200, {4, 8});
     write(d / "tiny.yaml", yaml);
     canopy::write_lattice(canopy::build_lattice(canopy::parse_build_config(yaml, "tiny.yaml")),
                           (d / "tiny.lattice").string());

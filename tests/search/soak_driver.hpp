@@ -38,6 +38,7 @@
 #include "canopy/search/input_sampling.hpp"
 #include "canopy/search/lattice_planner.hpp"
 #include "canopy/search/verify.hpp"
+#include "common/test_helpers.hpp"
 
 namespace canopy::soak {
 
@@ -70,20 +71,7 @@ inline bool goal_is_valid(GoalCase c) {
 
 /// The small lattice both the test and the benchmark search (2D, q = 3, 12 vertices).
 inline Lattice soak_lattice() {
-  const char* yaml = R"(dim: 2
-order: 3
-vmax: 3
-amax: 3
-rho: 10
-pmax: 1
-tiled: true
-dispersion: both_ways
-samples: 300
-seed: 5
-max_vertices: 12
-family: [6, 12]
-)";
-  return build_lattice(parse_build_config(yaml, "soak lattice"));
+  return build_lattice(parse_build_config(test::small_lattice_yaml(300, {6, 12}), "soak lattice"));
 }
 
 struct Tally {

@@ -93,6 +93,28 @@ double min_gap(const PolySegment& s, const std::vector<CellIndex>& occupied, dou
   return best;
 }
 
+/// A random 2D cubic over [0, 1]: per axis the constant term from `p`, the others from `coef`.
+template <class Rng>
+PolySegment random_cubic(Rng& rng, std::uniform_real_distribution<double>& p,
+                         std::uniform_real_distribution<double>& coef) {
+  PolySegment s(2, 4, 1.0);
+  for (int i = 0; i < 2; ++i) {
+    s.coeff(i, 0) = p(rng);
+    s.coeff(i, 1) = coef(rng);
+    s.coeff(i, 2) = coef(rng);
+    s.coeff(i, 3) = coef(rng);
+  }
+  return s;
+}
+
+/// Every blocked cell of `g`.
+std::vector<CellIndex> blocked_cells(const OccupancyGrid& g) {
+  std::vector<CellIndex> out;
+  for (std::size_t idx = 0; idx < g.num_cells(); ++idx)
+    if (g.blocked(g.unlinear(idx))) out.push_back(g.unlinear(idx));
+  return out;
+}
+
 TEST(Collision, PlanningMapIsConservativeForAnyPointOfASegment) {
   // A random segment is accepted by the checker only when every densely sampled point keeps
   // the robot disc off every occupied raw cell (exact point-to-box distance).
@@ -104,19 +126,11 @@ TEST(Collision, PlanningMapIsConservativeForAnyPointOfASegment) {
   const double radius = 0.25;
   const OccupancyGrid map = planning_map(raw, radius);
   const CollisionChecker checker;
-  std::vector<CellIndex> occupied;
-  for (std::size_t idx = 0; idx < raw.num_cells(); ++idx)
-    if (raw.blocked(raw.unlinear(idx))) occupied.push_back(raw.unlinear(idx));
+  const std::vector<CellIndex> occupied = blocked_cells(raw);
   std::uniform_real_distribution<double> p(0.5, 5.5), coef(-2, 2);
   int accepted = 0;
   for (int trial = 0; trial < 3000; ++trial) {
-    PolySegment s(2, 4, 1.0);
-    for (int i = 0; i < 2; ++i) {
-      s.coeff(i, 0) = p(rng);
-      s.coeff(i, 1) = coef(rng);
-      s.coeff(i, 2) = coef(rng);
-      s.coeff(i, 3) = coef(rng);
-    }
+    const PolySegment s = random_cubic(rng, p, coef);
     std::uint64_t checks = 0;
     if (!checker.segment_free(map, s, VecX::Zero(2), speed_bound(s), checks)) continue;
     ++accepted;
@@ -140,20 +154,12 @@ TEST(CollisionChecker, SphereTracingIsConservativeAndCheaper) {
   const OccupancyGrid map = planning_map(raw, radius);
   const ClearanceField field(map);
   const CollisionChecker dense, traced(CollisionOptions{}, &field);
-  std::vector<CellIndex> occupied;
-  for (std::size_t idx = 0; idx < raw.num_cells(); ++idx)
-    if (raw.blocked(raw.unlinear(idx))) occupied.push_back(raw.unlinear(idx));
+  const std::vector<CellIndex> occupied = blocked_cells(raw);
   std::uniform_real_distribution<double> p(1.5, 4.5), coef(-1, 1);
   int accepted = 0, agree = 0, trials = 0;
   std::uint64_t dense_checks = 0, traced_checks = 0;
   for (int trial = 0; trial < 600; ++trial) {
-    PolySegment s(2, 4, 1.0);
-    for (int i = 0; i < 2; ++i) {
-      s.coeff(i, 0) = p(rng);
-      s.coeff(i, 1) = coef(rng);
-      s.coeff(i, 2) = coef(rng);
-      s.coeff(i, 3) = coef(rng);
-    }
+    const PolySegment s = random_cubic(rng, p, coef);
     const double speed = speed_bound(s) * (1 + 1e-6) + 1e-9;
     std::uint64_t cd = 0, ct = 0;
     const bool free_dense = dense.segment_free(map, s, VecX::Zero(2), speed, cd);

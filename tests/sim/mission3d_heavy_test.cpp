@@ -16,6 +16,7 @@
 #include "canopy/lattice/builder.hpp"
 #include "canopy/map/world.hpp"
 #include "canopy/sim/simulator.hpp"
+#include "lattice/lattice_test_util.hpp"
 
 namespace canopy {
 namespace {
@@ -29,21 +30,12 @@ VecX v3(double x, double y, double z) {
 /// A small 3D jerk-input lattice (128 vertices, 1280 samples; 32 s to build on the loaded machine).
 const Lattice& lattice3d() {
   static const Lattice lat = [] {
-    BuildConfig cfg;
+    // The builder tests' tiny config (vmax = amax = 3, pmax 2, rho 10, tiled, both ways) in 3D,
+    // with more samples and members.
+    BuildConfig cfg = test::tiny_config(DispersionKind::both_ways, true, 3, 3);
     cfg.source = "mission3d_test";
-    cfg.params.dynamics.dim = 3;
-    cfg.params.dynamics.order = 3;
-    cfg.params.dynamics.limits.vmax = 3;
-    cfg.params.dynamics.limits.amax = 3;
-    cfg.params.rho = 10;
-    cfg.params.max_duration = 20;
-    cfg.params.pmax = 2;
-    cfg.params.tiled = true;
-    cfg.params.dispersion = DispersionKind::both_ways;
     cfg.params.samples = 1280;
     cfg.params.seed = 5;
-    cfg.params.edge_factor = 2;
-    cfg.params.software_version = "test";
     cfg.max_vertices = 128;
     cfg.family = {32, 64, 128};
     return build_lattice(cfg);
