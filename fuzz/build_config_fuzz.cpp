@@ -2,18 +2,16 @@
 // config must validate.
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include "canopy/lattice/config.hpp"
 #include "fuzz_util.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text(reinterpret_cast<const char*>(data), size);
-  canopy::BuildConfig cfg;
-  try {
-    cfg = canopy::parse_build_config(text, "fuzz.yaml");
-  } catch (const canopy::Error&) {
-    return 0;
-  }
+  auto parsed = canopy_fuzz::accepted(
+      data, size, [](const std::string& text) { return canopy::parse_build_config(text, "fuzz.yaml"); });
+  if (!parsed) return 0;
+  canopy::BuildConfig cfg = std::move(*parsed);
   try {
     cfg.validate();
   } catch (const canopy::Error& e) {

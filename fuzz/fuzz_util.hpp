@@ -7,12 +7,27 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <unistd.h>
 
 #include "canopy/core/error.hpp"
 
 namespace canopy_fuzz {
+
+/// What `parse(text)` makes of the fuzzer's bytes, or nothing when the reader rejects them with
+/// a canopy::Error (the expected outcome for most inputs); any other exception escapes to
+/// libFuzzer as a finding.
+template <class Parse>
+auto accepted(const std::uint8_t* data, std::size_t size, Parse parse)
+    -> std::optional<decltype(parse(std::string()))> {
+  const std::string text(reinterpret_cast<const char*>(data), size);
+  try {
+    return parse(text);
+  } catch (const canopy::Error&) {
+    return std::nullopt;
+  }
+}
 
 /// A per-process directory under $TMPDIR (or /tmp), removed at normal exit.
 inline const std::filesystem::path& scratch_dir() {

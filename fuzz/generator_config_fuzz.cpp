@@ -2,18 +2,16 @@
 // config must write and read back to the same text.
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include "canopy/map/generators.hpp"
 #include "fuzz_util.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text(reinterpret_cast<const char*>(data), size);
-  canopy::GeneratorConfig cfg;
-  try {
-    cfg = canopy::parse_generator_config(text, "fuzz.yaml");
-  } catch (const canopy::Error&) {
-    return 0;
-  }
+  auto parsed = canopy_fuzz::accepted(
+      data, size, [](const std::string& text) { return canopy::parse_generator_config(text, "fuzz.yaml"); });
+  if (!parsed) return 0;
+  canopy::GeneratorConfig cfg = std::move(*parsed);
   const std::string yaml = canopy::generator_config_to_yaml(cfg);
   std::string again;
   try {

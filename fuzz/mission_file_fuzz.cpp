@@ -5,18 +5,16 @@
 // reader let through.
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include "canopy/sim/mission_file.hpp"
 #include "fuzz_util.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text(reinterpret_cast<const char*>(data), size);
-  canopy::MissionFile m;
-  try {
-    m = canopy::parse_mission_file(text, "fuzz.yaml", "/base");
-  } catch (const canopy::Error&) {
-    return 0;
-  }
+  auto parsed = canopy_fuzz::accepted(
+      data, size, [](const std::string& text) { return canopy::parse_mission_file(text, "fuzz.yaml", "/base"); });
+  if (!parsed) return 0;
+  canopy::MissionFile m = std::move(*parsed);
   const auto w = static_cast<int>(m.sim.mission.window_size.size());
   for (int dim : {2, 3}) {
     if (w != 0 && w != dim) continue;

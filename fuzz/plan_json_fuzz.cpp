@@ -6,19 +6,17 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include "canopy/search/plan_io.hpp"
 #include "canopy/search/verify.hpp"
 #include "fuzz_util.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text(reinterpret_cast<const char*>(data), size);
-  canopy::PlanFile pf;
-  try {
-    pf = canopy::parse_plan_json(text, "fuzz.json");
-  } catch (const canopy::Error&) {
-    return 0;
-  }
+  auto parsed = canopy_fuzz::accepted(
+      data, size, [](const std::string& text) { return canopy::parse_plan_json(text, "fuzz.json"); });
+  if (!parsed) return 0;
+  canopy::PlanFile pf = std::move(*parsed);
   if (pf.dim != 2 && pf.dim != 3) canopy_fuzz::property_failed("accepted dim", std::to_string(pf.dim));
   if (pf.order != 2 && pf.order != 3) canopy_fuzz::property_failed("accepted order", std::to_string(pf.order));
   if (pf.status == "solved" && pf.trajectory.empty()) canopy_fuzz::property_failed("solved without segments", "");

@@ -5,18 +5,16 @@
 #include <cmath>
 #include <cstdint>
 #include <string>
+#include <utility>
 
 #include "canopy/map/world.hpp"
 #include "fuzz_util.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  const std::string text(reinterpret_cast<const char*>(data), size);
-  canopy::World w;
-  try {
-    w = canopy::parse_world(text, "fuzz.yaml");
-  } catch (const canopy::Error&) {
-    return 0;
-  }
+  auto parsed = canopy_fuzz::accepted(
+      data, size, [](const std::string& text) { return canopy::parse_world(text, "fuzz.yaml"); });
+  if (!parsed) return 0;
+  canopy::World w = std::move(*parsed);
   try {
     w.validate();
   } catch (const canopy::Error& e) {
