@@ -144,6 +144,8 @@ json info_json(const Lattice& lat) {
               {"searchable", lat.unsearchable_reason.empty()},
               {"unsearchable_reason", lat.unsearchable_reason},
               {"origin", lat.origin},
+              {"num_seeds", lat.num_seeds},
+              {"seeds", json::parse(lat.seeds.to_json())},
               {"params", params_json(lat.params)}};
 }
 
@@ -232,6 +234,8 @@ void add_info(CLI::App& parent) {
                 lat.segments.empty() ? "polynomials re-solved on load" : "with polynomials",
                 lat.dispersion_list.empty() ? kInf : lat.dispersion_list.back());
     if (!lat.unsearchable_reason.empty()) std::printf("not searchable: %s\n", lat.unsearchable_reason.c_str());
+    if (lat.num_seeds > 0)
+      std::printf("seed states: vertices 1..%u from %s\n", lat.num_seeds, lat.seeds.to_json().c_str());
     std::printf("dispersion list:");
     const std::size_t n = lat.dispersion_list.size();
     for (std::size_t k = 1; k <= n; ++k) {

@@ -307,6 +307,10 @@ BuildResult build_lattice_with_report(const BuildConfig& cfg, const BuildProgres
     return w;
   };
   Worst w = add_vertex(State(dyn.dim, dyn.order));
+  // Seed states next (the greedy order continues from them; the recorded dispersion after each
+  // is still the exact sup over the samples). A sample equal to a seed scores 0 and is never picked.
+  const std::vector<State> seeds = seed_states(cfg.seeds, dyn);
+  for (const State& s : seeds) w = add_vertex(s);
   while (vertices.size() < m && w.index < n) {
     chosen[w.index] = 1;
     score[w.index] = Score{0, 0, 0};
@@ -416,6 +420,8 @@ BuildResult build_lattice_with_report(const BuildConfig& cfg, const BuildProgres
   lat.vertices = std::move(vertices);
   lat.dispersion_list = std::move(disp);
   lat.family = cfg.family;
+  lat.num_seeds = static_cast<std::uint32_t>(seeds.size());
+  lat.seeds = cfg.seeds;
   for (auto& f : lat.family) f = std::min<std::uint32_t>(f, static_cast<std::uint32_t>(lat.vertices.size()));
   lat.family.erase(std::unique(lat.family.begin(), lat.family.end()), lat.family.end());
 

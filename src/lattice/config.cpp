@@ -14,7 +14,7 @@ namespace {
 const std::set<std::string> kKnownKeys = {"dim",     "order", "vmax",         "amax",        "jmax",
                                           "rho",     "max_duration", "pmax",   "tiled",       "dispersion",
                                           "samples", "seed",  "edge_factor",  "max_vertices", "family",
-                                          "store_polynomials", "description"};
+                                          "store_polynomials", "description", "seeds"};
 
 struct Reader {
   const YAML::Node& root;
@@ -29,7 +29,7 @@ struct Reader {
       if (required) fail(key, "missing (required)");
       return n;
     }
-    if (!n.IsScalar() && key != "family") fail(key, "must be a single value");
+    if (!n.IsScalar() && key != "family" && key != "seeds") fail(key, "must be a single value");
     return n;
   }
   double number(const std::string& key, bool required, double fallback) const {
@@ -81,6 +81,78 @@ struct Reader {
   }
 };
 
+/// A number of a seed field (`.inf` allowed when `allow_inf`).
+double seed_number(const YAML::Node& n, const std::string& source, const std::string& field, bool allow_inf) {
+  if (!n.IsScalar()) throw FormatError(source, field, "must be a number");
+  double v = 0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    throw FormatError(source, field, fmt::format("'{}' is not a number", n.Scalar()));
+  }
+  if (std::isnan(v) || (!allow_inf && !std::isfinite(v))) throw FormatError(source, field, "must be finite");
+  return v;
+}
+
+void check_seed_keys(const YAML::Node& n, const std::string& source, const std::string& where,
+                     const std::set<std::string>& allowed) {
+  if (!n.IsMap()) throw FormatError(source, where, "must be a mapping");
+  for (const auto& kv : n) {
+    if (!kv.first.IsScalar()) throw FormatError(source, where, "keys must be plain names");
+    const std::string key = kv.first.Scalar();
+    if (!allowed.contains(key)) throw FormatError(source, where + "." + key, "unknown key");
+  }
+}
+
+HeadingSet parse_heading_set(const YAML::Node& n, const std::string& source, const std::string& where, bool braking) {
+  check_seed_keys(n, source, where,
+                  braking ? std::set<std::string>{"speeds", "headings", "deceleration"}
+                          : std::set<std::string>{"speeds", "headings"});
+  HeadingSet h;
+  const YAML::Node sp = n["speeds"];
+  if (!sp || !sp.IsSequence() || sp.size() == 0) throw FormatError(source, where + ".speeds", "must be a non-empty list");
+  for (std::size_t i = 0; i < sp.size(); ++i)
+    h.speeds.push_back(seed_number(sp[i], source, fmt::format("{}.speeds[{}]", where, i), true));
+  const YAML::Node hd = n["headings"];
+  if (!hd) throw FormatError(source, where + ".headings", "missing (required)");
+  const double hv = seed_number(hd, source, where + ".headings", false);
+  if (hv != std::floor(hv) || hv < 1 || hv > 360) throw FormatError(source, where + ".headings", "must be an integer in 1..360");
+  h.headings = static_cast<int>(hv);
+  if (braking) {
+    const YAML::Node de = n["deceleration"];
+    if (!de) throw FormatError(source, where + ".deceleration", "missing (required)");
+    h.deceleration = seed_number(de, source, where + ".deceleration", false);
+  }
+  return h;
+}
+
+SeedSpec parse_seeds(const YAML::Node& n, const Dynamics& dyn, const std::string& source) {
+  check_seed_keys(n, source, "seeds", {"cruise", "braking", "states"});
+  SeedSpec s;
+  if (YAML::Node c = n["cruise"]) s.cruise = parse_heading_set(c, source, "seeds.cruise", false);
+  if (YAML::Node b = n["braking"]) s.braking = parse_heading_set(b, source, "seeds.braking", true);
+  if (YAML::Node st = n["states"]) {
+    if (!st.IsSequence()) throw FormatError(source, "seeds.states", "must be a list of states");
+    const std::size_t want = static_cast<std::size_t>(dyn.dim * dyn.order);
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      const std::string field = fmt::format("seeds.states[{}]", i);
+      if (!st[i].IsSequence() || st[i].size() != want)
+        throw FormatError(source, field, fmt::format("must list {} numbers (p, v{} per axis)", want, dyn.order == 3 ? ", a" : ""));
+      State x(dyn.dim, dyn.order);
+      for (int k = 0; k < dyn.order; ++k)
+        for (int a = 0; a < dyn.dim; ++a)
+          x(k, a) = seed_number(st[i][static_cast<std::size_t>(k * dyn.dim + a)], source, field, false);
+      s.states.push_back(x);
+    }
+  }
+  try {
+    s.validate(dyn);
+  } catch (const InvalidArgument& e) {
+    throw FormatError(source, "seeds", e.what());
+  }
+  return s;
+}
+
 }  // namespace
 
 void BuildConfig::validate() const {
@@ -109,6 +181,17 @@ void BuildConfig::validate() const {
     fail("max_vertices", fmt::format("{} exceeds samples + 1 = {} (vertices are chosen among the samples)",
                                      max_vertices, params.samples + 1));
   if (family.empty()) fail("family", "must list at least one vertex count");
+  std::size_t num_seeds = 0;
+  try {
+    num_seeds = seed_states(seeds, dyn).size();
+  } catch (const InvalidArgument& e) {
+    fail("seeds", e.what());
+  }
+  if (num_seeds + 1 > max_vertices)
+    fail("seeds", fmt::format("{} seed states and the rest state exceed max_vertices ({})", num_seeds, max_vertices));
+  if (num_seeds > 0 && family.front() < num_seeds + 1)
+    fail("family[0]", fmt::format("{} is smaller than the rest state and the {} seed states: every member holds them all",
+                                  family.front(), num_seeds));
   for (std::size_t i = 0; i < family.size(); ++i) {
     if (family[i] < 1 || family[i] > max_vertices)
       fail(fmt::format("family[{}]", i), fmt::format("{} is outside 1..max_vertices ({})", family[i], max_vertices));
@@ -175,6 +258,7 @@ BuildConfig parse_build_config(const std::string& yaml_text, const std::string& 
     }
   }
   cfg.store_polynomials = r.boolean("store_polynomials", false, true);
+  if (YAML::Node sn = root["seeds"]) cfg.seeds = parse_seeds(sn, p.dynamics, source);
   cfg.description = r.text("description", false, "");
   cfg.validate();
   return cfg;

@@ -192,6 +192,10 @@ json header_of(const Lattice& L, bool polys) {
   h["dispersion"] = L.dispersion_list.empty() ? json(nullptr) : num_or_null(L.dispersion_list.back());
   h["origin"] = L.origin;
   h["unsearchable_reason"] = L.unsearchable_reason;
+  if (L.num_seeds > 0) {
+    h["num_seeds"] = L.num_seeds;
+    h["seeds"] = json::parse(L.seeds.to_json());
+  }
   return h;
 }
 
@@ -407,6 +411,17 @@ Lattice parse_lattice(const std::string& data, const std::string& name) {
     p.dynamics.validate();
   } catch (const InvalidArgument& e) {
     throw FormatError(name, "header", e.what());
+  }
+  // Seed states (optional: files without seeds have neither field).
+  if (h.contains("num_seeds")) {
+    const std::uint64_t ns = get_uint(h, "num_seeds", name);
+    if (ns >= nv) throw FormatError(name, "header.num_seeds", fmt::format("{} seeds but {} vertices", ns, nv));
+    L.num_seeds = static_cast<std::uint32_t>(ns);
+    try {
+      L.seeds = SeedSpec::from_json(field(h, "seeds", name).dump(), p.dynamics);
+    } catch (const InvalidArgument& e) {
+      throw FormatError(name, "header.seeds", e.what());
+    }
   }
 
   Reader r(data, kPreambleSize + hlen, size - kChecksumSize, name);

@@ -16,6 +16,10 @@
 ///   max_vertices: 1000
 ///   family: [50, 100, 200, 500, 1000]
 ///   store_polynomials: true  # optional: keep the edges' polynomials in the lattice
+///   seeds:                 # optional: states placed before the greedy fill (seeds.hpp)
+///     cruise: {speeds: [2, 3.5, .inf], headings: 16}
+///     braking: {speeds: [2, 4], headings: 8, deceleration: 1.5}
+///     states: [[0, 0, 1, 0, 0, 0]]
 ///   description: "..."     # optional free text
 ///
 /// Every field is checked; unknown keys are rejected.
@@ -24,6 +28,7 @@
 #include <vector>
 
 #include "canopy/lattice/graph.hpp"
+#include "canopy/lattice/seeds.hpp"
 
 namespace canopy {
 
@@ -34,6 +39,7 @@ struct BuildConfig {
   std::string source;                 ///< file the config was read from ("" when built in code)
   std::string description;
   bool store_polynomials = true;      ///< keep every edge's polynomial in Lattice::segments
+  SeedSpec seeds;                     ///< states selected right after the rest state
 
   /// Throws FormatError(source, field, problem) on any inconsistent value.
   void validate() const;

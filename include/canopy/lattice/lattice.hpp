@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "canopy/lattice/graph.hpp"
+#include "canopy/lattice/seeds.hpp"
 
 namespace canopy {
 
@@ -29,6 +30,9 @@ class Lattice {
   std::vector<double> dispersion_list;  ///< after each vertex; +inf while some sample is unreachable
   std::vector<StoredEdge> edges;        ///< sorted by (from, to, tile)
   std::vector<std::uint32_t> family;    ///< vertex counts of the members planners use (ascending)
+  /// Seed states: vertices 1..num_seeds were placed from `seeds` before the greedy fill.
+  std::uint32_t num_seeds = 0;
+  SeedSpec seeds;
   /// Stored polynomials, parallel to `edges` (empty: recomputed from the BVP on demand).
   std::vector<PolySegment> segments;
   /// Non-empty when the lattice can be inspected but not searched (an imported cost-only
