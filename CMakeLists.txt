@@ -37,6 +37,7 @@ canopy_module(search   DEPS canopy::lattice canopy::map TBB::tbb)
 canopy_module(adaptive DEPS canopy::search)
 canopy_module(mission  DEPS canopy::adaptive)
 canopy_module(sim      DEPS canopy::mission)
+canopy_module(experiments DEPS canopy::sim)
 
 add_library(canopy_all INTERFACE)
 set_target_properties(canopy_all PROPERTIES EXPORT_NAME canopy)

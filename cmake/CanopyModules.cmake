@@ -47,6 +47,8 @@ function(canopy_module name)
     target_link_libraries(${target} PUBLIC ${M_DEPS})
     target_compile_features(${target} PUBLIC cxx_std_20)
     set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+    target_compile_definitions(${target} PRIVATE CANOPY_VERSION="${PROJECT_VERSION}"
+                               CANOPY_INSTALL_DATADIR="${CMAKE_INSTALL_DATADIR}")
     if(CANOPY_BUILD_FUZZERS AND NOT name IN_LIST CANOPY_FUZZ_NO_COVERAGE)
       target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
     endif()

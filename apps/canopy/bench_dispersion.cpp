@@ -116,7 +116,7 @@ int run_dispersion_sweep(const SuiteOptions& o, const DispersionSweepParams& p) 
         req.start = State::at_rest(v2(p.start[0], p.start[1]), dyn.order);
         req.goal.position = v2(p.goal[0], p.goal[1]);
         req.goal.tolerance = p.goal_tolerance;
-        req.budget.collision_checks = p.work_budget;
+        req.budget.work_units = static_cast<double>(p.work_budget);
         const PlanResult res = mine[k]->plan(req);
         Run& r = runs[static_cast<std::size_t>(m)][k];
         r.status = res.status;

@@ -18,7 +18,7 @@ SimConfig sim_config(const MissionSetup& s, int dim) {
   c.mission.replan_period = s.replan_period;
   c.mission.budget_ms = s.budget_ms;
   c.mission.timing = TimingMode::work;
-  c.mission.ms_per_check = s.ms_per_check;
+  c.mission.work.ms_per_check = s.ms_per_check;
   c.mission.robot_radius = s.robot_radius;
   c.mission.window_size = VecX::Constant(dim, s.horizon);
   c.sensor.range = s.sensor_range;
@@ -30,24 +30,13 @@ SimConfig sim_config(const MissionSetup& s, int dim) {
 }
 
 InputSamplingOptions baseline_options(const Lattice& lat, int levels, double u_max) {
-  InputSamplingOptions io;
-  io.dim = lat.params.dynamics.dim;
-  io.limits = lat.params.dynamics.limits;
-  io.rho = lat.params.rho;
-  io.control = lat.params.dynamics.order == 2 ? ControlKind::acc : ControlKind::jerk;
-  io.levels = levels;
-  io.u_max = u_max;
-  if (std::isfinite(io.limits.amax))
-    io.u_max = std::min(io.u_max, io.control == ControlKind::acc ? io.limits.amax : io.limits.amax / io.dt);
-  if (io.control == ControlKind::jerk && std::isfinite(io.limits.jmax)) io.u_max = std::min(io.u_max, io.limits.jmax);
-  return io;
+  return canopy::baseline_options(lat.params.dynamics, lat.params.rho, BaselineSpec{levels, u_max, 1.0});
 }
 
-std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, const Lattice& lat, const MissionSetup& s) {
+std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, const Lattice& lat, const MissionSetup&) {
   switch (spec.kind) {
     case PlannerSpec::Kind::adaptive: {
       AdaptivePlannerOptions ao;
-      ao.ms_per_check = s.ms_per_check;
       std::vector<std::pair<std::string, const Lattice*>> families{{"main", &lat}};
       families.insert(families.end(), spec.slower_families.begin(), spec.slower_families.end());
       return std::make_unique<AdaptivePlanner>(AdaptivePlanner::from_lattices(families, ao));

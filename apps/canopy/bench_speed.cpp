@@ -177,7 +177,7 @@ int run_speed(const SuiteOptions& o, const SpeedParams& p) {
     req.start = State::at_rest(start, dyn.order);
     req.goal.position = goal;
     req.goal.tolerance = 1.0;
-    req.budget.collision_checks = 50'000'000;
+    req.budget.work_units = 50e6;
     const int reps = scale ? scale : 3;
     std::vector<std::size_t> members(lat.family.begin(), lat.family.end());
     if (members.empty()) members.push_back(lat.default_member());
@@ -224,7 +224,6 @@ int run_speed(const SuiteOptions& o, const SpeedParams& p) {
     const int reps = scale ? std::min(scale, 5) : 2;
     for (int r = 0; r < reps; ++r) {
       AdaptivePlannerOptions ao;
-      ao.ms_per_check = 1e-4;
       AdaptivePlanner planner = AdaptivePlanner::from_lattices({{"fig2", &lat}}, ao);
       MissionConfig mc;
       ReplanLoop loop(planner, mc, *fc.start, *fc.goal);

@@ -9,16 +9,14 @@
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
-#include "canopy/adaptive/adaptive_planner.hpp"
 #include "canopy/core/error.hpp"
-#include "canopy/lattice/io.hpp"
+#include "canopy/experiments/data.hpp"
+#include "canopy/experiments/factory.hpp"
 #include "canopy/map/generators.hpp"
 #include "canopy/map/world.hpp"
-#include "canopy/search/input_sampling.hpp"
-#include "canopy/search/lattice_planner.hpp"
-#include "canopy/sim/lattice_cache.hpp"
 #include "canopy/sim/mission_file.hpp"
 #include "canopy/sim/simulator.hpp"
+#include "cli_lattices.hpp"
 #include "command.hpp"
 #include "plot.hpp"
 
@@ -42,26 +40,6 @@ struct FlyArgs {
   bool quiet = false;
 };
 
-/// The data directory: $CANOPY_DATA_DIR, else the first ancestor of the executable (or of the
-/// working directory) holding data/missions/default.yaml.
-fs::path data_dir() {
-  if (const char* d = std::getenv("CANOPY_DATA_DIR"); d && *d) return d;
-  std::vector<fs::path> roots;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) roots.push_back(exe.parent_path());
-  roots.push_back(fs::current_path());
-  for (fs::path p : roots) {
-    for (int up = 0; up < 6 && !p.empty(); ++up) {
-      if (fs::exists(p / "data" / "missions" / "default.yaml")) return p / "data";
-      if (fs::exists(p / "share" / "canopy" / "data" / "missions" / "default.yaml")) return p / "share" / "canopy" / "data";
-      if (p == p.parent_path()) break;
-      p = p.parent_path();
-    }
-  }
-  throw Error("cannot find canopy's data directory (data/missions/default.yaml); set CANOPY_DATA_DIR");
-}
-
 /// The paper-like default world: 2D, 100 m x 20 m, sparse to dense along x (average corridor
 /// width 8.13 m -> 1.91 m in four strips), from `seed`.
 World default_forest(std::uint64_t seed) {
@@ -82,19 +60,6 @@ World default_forest(std::uint64_t seed) {
   for (int i = 0; i < 4; ++i)
     fc.regions.push_back({i * 25.0, (i + 1) * 25.0, {DensitySpec::Kind::corridor_width, widths[i]}});
   return generate_forest(fc);
-}
-
-Lattice load_lattice_any(const std::string& path, bool quiet) {
-  if (!fs::exists(path)) throw FormatError(path, "", "no such lattice file or build config");
-  const auto ext = fs::path(path).extension().string();
-  if (ext == ".yaml" || ext == ".yml") {
-    const std::string cache = default_lattice_cache_dir();
-    const std::string cached = cached_lattice_path(path, cache);
-    if (!fs::exists(cached) && !quiet)
-      std::fprintf(stderr, "canopy fly: building lattice %s once (cached in %s)...\n", path.c_str(), cache.c_str());
-    return load_or_build_lattice(path, cache);
-  }
-  return read_lattice(path);
 }
 
 json plot_data(const World& w, const SimResult& r, const std::string& figure) {
@@ -140,59 +105,25 @@ json plot_data(const World& w, const SimResult& r, const std::string& figure) {
 void run_fly(const FlyArgs& a) {
   if (a.out.empty()) throw InvalidArgument("fly: -o OUT_DIR is required");
   // Mission file (the default one from the data directory when none is given).
-  const std::string mission_path = a.mission.empty() ? (data_dir() / "missions" / "default.yaml").string() : a.mission;
+  const std::string mission_path = a.mission.empty() ? data_file("missions/default.yaml").string() : a.mission;
   MissionFile mf = read_mission_file(mission_path);
-  if (!a.planner.empty()) mf.planner = a.planner;
-  if (mf.planner != "adaptive" && mf.planner != "lattice" && mf.planner != "input-sampling")
-    throw InvalidArgument(fmt::format("fly: --planner '{}': expected adaptive, lattice or input-sampling", mf.planner));
-  if (!a.lattices.empty()) mf.lattices = a.lattices;
-  if (a.vertices) mf.vertices = a.vertices;
+  PlannerSpec& spec = mf.planner;
+  if (!a.planner.empty()) spec.kind = parse_planner_kind(a.planner);
+  if (!a.lattices.empty()) spec.lattices = a.lattices;
+  if (a.vertices) spec.vertices = a.vertices;
   if (a.budget_ms > 0) {
     mf.sim.mission.budget_ms = a.budget_ms;
     mf.sim.mission.replan_period = std::max(mf.sim.mission.replan_period, a.budget_ms / 1000.0);
   }
   if (!a.timing.empty()) mf.sim.mission.timing = parse_timing_mode(a.timing);
-  if (mf.lattices.empty()) throw FormatError(mission_path, "lattices", "no lattice given (--lattice or lattices:)");
+  if (spec.lattices.empty()) throw FormatError(mission_path, "lattices", "no lattice given (--lattice or lattices:)");
 
   World world = a.world.empty() ? default_forest(a.seed) : read_world(a.world);
   if (!world.start || !world.goal) throw FormatError(a.world, "start", "the world needs a start and a goal to fly");
 
-  std::vector<Lattice> lattices;
-  for (const auto& p : mf.lattices) lattices.push_back(load_lattice_any(p, a.quiet));
-  for (std::size_t i = 0; i < lattices.size(); ++i)
-    if (lattices[i].params.dynamics.dim != world.dim)
-      throw FormatError(mf.lattices[i], "dim", fmt::format("lattice is {}D but the world is {}D",
-                                                           lattices[i].params.dynamics.dim, world.dim));
-
-  LatticePlannerOptions lopt;
-  if (mf.lazy >= 0) lopt.lazy = mf.lazy == 1;
-  std::unique_ptr<Planner> planner;
-  if (mf.planner == "adaptive") {
-    AdaptivePlannerOptions ao;
-    ao.params = mf.adaptive;
-    ao.lattice = lopt;
-    ao.ms_per_check = mf.sim.mission.timing == TimingMode::work ? mf.sim.mission.ms_per_check : 0.0;
-    std::vector<std::pair<std::string, const Lattice*>> fams;
-    for (std::size_t i = 0; i < lattices.size(); ++i) fams.emplace_back(fs::path(mf.lattices[i]).stem().string(), &lattices[i]);
-    planner = std::make_unique<AdaptivePlanner>(AdaptivePlanner::from_lattices(fams, ao));
-  } else if (mf.planner == "lattice") {
-    const Lattice& lat = lattices.front();
-    const std::size_t k = mf.vertices ? mf.vertices : lat.default_member();
-    if (k < 1 || k > lat.vertices.size())
-      throw InvalidArgument(fmt::format("fly: --vertices {}: the lattice has {} vertices", k, lat.vertices.size()));
-    planner = std::make_unique<LatticePlanner>(lat.graph(k), lopt);
-  } else {
-    const LatticeParams& p = lattices.front().params;
-    InputSamplingOptions io;
-    io.dim = p.dynamics.dim;
-    io.limits = p.dynamics.limits;
-    io.rho = p.rho;
-    io.control = p.dynamics.order == 3 ? ControlKind::jerk : ControlKind::acc;
-    io.u_max = mf.is_u_max;
-    io.levels = mf.is_levels;
-    io.dt = mf.is_dt;
-    planner = std::make_unique<InputSamplingPlanner>(io);
-  }
+  LatticeProvider lattices = cli_lattice_provider(a.quiet);
+  check_planner_dimension(spec, lattices, world.dim);
+  const std::unique_ptr<Planner> planner = make_planner(spec, lattices);
 
   const SimResult r = simulate(world, *planner, mf.sim);
 
@@ -204,7 +135,7 @@ void run_fly(const FlyArgs& a) {
     json s = json::parse(summary_json(r));
     s["world"] = a.world.empty() ? json(fmt::format("default forest, seed {}", a.seed)) : json(a.world);
     s["mission"] = mission_path;
-    s["lattices"] = mf.lattices;
+    s["lattices"] = spec.lattices;
     s["timing"] = to_string(mf.sim.mission.timing);
     s["budget_ms"] = mf.sim.mission.budget_ms;
     s["replan_period_s"] = mf.sim.mission.replan_period;

@@ -119,22 +119,23 @@ int run_plan(const PlanOpts& o) {
     lp = p.get();
     planner = std::move(p);
   } else if (o.planner == "input-sampling") {
-    InputSamplingOptions io;
-    io.dim = dim;
+    Dynamics dyn;
+    dyn.dim = dim;
+    dyn.order = parse_control_kind(o.control) == ControlKind::acc ? 2 : 3;
+    double rho = 10;
     if (lattice) {
-      io.limits = lattice->params.dynamics.limits;
-      io.rho = lattice->params.rho;
+      dyn.limits = lattice->params.dynamics.limits;
+      rho = lattice->params.rho;
     }
-    if (o.vmax > 0) io.limits.vmax = o.vmax;
-    if (o.amax > 0) io.limits.amax = o.amax;
-    if (o.jmax > 0) io.limits.jmax = o.jmax;
-    if (o.rho > 0) io.rho = o.rho;
+    if (o.vmax > 0) dyn.limits.vmax = o.vmax;
+    if (o.amax > 0) dyn.limits.amax = o.amax;
+    if (o.jmax > 0) dyn.limits.jmax = o.jmax;
+    if (o.rho > 0) rho = o.rho;
     if (!lattice && (o.vmax <= 0 || o.amax <= 0))
       throw InvalidArgument("--planner input-sampling needs --lattice FILE (for limits and rho) or --vmax and --amax");
-    io.control = parse_control_kind(o.control);
-    io.u_max = o.u_max;
-    io.levels = o.levels;
-    io.dt = o.dt;
+    if (dyn.order == 2) dyn.limits.jmax = kInf;
+    // The same baseline as canopy fly and canopy bench (the input capped to the limits).
+    InputSamplingOptions io = baseline_options(dyn, rho, BaselineSpec{o.levels, o.u_max, o.dt});
     io.epsilon = o.epsilon;
     io.heuristic = parse_heuristic_kind(o.heuristic);
     io.record_visited = !o.figure.empty();
@@ -172,7 +173,7 @@ int run_plan(const PlanOpts& o) {
   req.goal.position = goal;
   req.goal.tolerance = o.goal_tol;
   req.budget.wall_ms = o.budget_ms;
-  if (o.work_budget > 0) req.budget.collision_checks = o.work_budget;
+  if (o.work_budget > 0) req.budget.work_units = static_cast<double>(o.work_budget);
   const PlanResult res = planner->plan(req);
 
   json j = plan_to_json(res, *planner);
@@ -292,7 +293,7 @@ const Registration reg_plan("plan", [](CLI::App& app) {
   c->add_option("--goal", o->goal, "goal position (default: the map's)");
   c->add_option("--goal-tol", o->goal_tol, "goal radius [m] (Euclidean)")->capture_default_str();
   c->add_option("--budget-ms", o->budget_ms, "wall-clock budget [ms]")->capture_default_str();
-  c->add_option("--work-budget", o->work_budget, "deterministic budget in collision checks (point queries)");
+  c->add_option("--work-budget", o->work_budget, "deterministic budget in work units (point-query equivalents under the work model: an online BVP counts 70, a generated state 6)");
   c->add_option("--robot-radius", o->robot_radius, "robot radius [m]")->capture_default_str();
   c->add_option("--unknown", o->unknown, "unknown cells: auto | free | occupied (auto: occupied unless the map has no free cell)")
       ->capture_default_str();
@@ -303,7 +304,7 @@ const Registration reg_plan("plan", [](CLI::App& app) {
   c->add_flag("--lazy", o->lazy, "lazy collision checking (an edge when its end state is popped; default: eager, every improving edge)");
   c->add_flag("--eager", o->eager, "eager collision checking (the default; overrides --lazy)");
   c->add_option("--control", o->control, "baseline inputs: acc | jerk")->capture_default_str();
-  c->add_option("--u-max", o->u_max, "baseline: largest input per axis")->capture_default_str();
+  c->add_option("--u-max", o->u_max, "baseline: largest input per axis (capped at amax / dt for jerk inputs, amax for acceleration inputs)")->capture_default_str();
   c->add_option("--levels", o->levels, "baseline: n, 2n+1 input levels per axis")->capture_default_str();
   c->add_option("--dt", o->dt, "baseline: primitive duration [s]")->capture_default_str();
   c->add_option("--vmax", o->vmax, "baseline without --lattice: velocity limit");

@@ -55,10 +55,7 @@ AdaptiveController AdaptivePlanner::make_controller(const std::vector<Family>& f
 }
 
 AdaptivePlanner::AdaptivePlanner(std::vector<Family> families, AdaptivePlannerOptions options)
-    : families_(sorted(std::move(families))), opt_(std::move(options)), controller_(make_controller(families_, opt_)) {
-  if (!(opt_.ms_per_check >= 0) || !std::isfinite(opt_.ms_per_check))
-    throw InvalidArgument("adaptive planner: ms_per_check must be >= 0");
-}
+    : families_(sorted(std::move(families))), opt_(std::move(options)), controller_(make_controller(families_, opt_)) {}
 
 AdaptivePlanner AdaptivePlanner::from_graphs(
     const std::vector<std::pair<std::string, std::vector<LatticeGraphPtr>>>& families, AdaptivePlannerOptions options) {
@@ -101,11 +98,10 @@ PlanResult AdaptivePlanner::plan(const PlanRequest& request) {
   PlanOutcome o;
   o.solved = res.solved();
   o.budget_exhausted = res.status == PlanStatus::budget_exhausted;
-  if (opt_.ms_per_check > 0) {
-    o.time_ms = work_units(res.stats, request.budget.work_cost) * opt_.ms_per_check;
-    o.budget_ms = request.budget.collision_checks == std::numeric_limits<std::uint64_t>::max()
-                      ? request.budget.wall_ms
-                      : static_cast<double>(request.budget.collision_checks) * opt_.ms_per_check;
+  const Budget& b = request.budget;
+  if (std::isfinite(b.work_units)) {
+    o.time_ms = work_ms(res.stats, b.work_model);
+    o.budget_ms = b.work_units * b.work_model.ms_per_check;
   } else {
     o.time_ms = res.stats.time_ms;
     o.budget_ms = request.budget.wall_ms;
@@ -123,6 +119,39 @@ PlanResult AdaptivePlanner::plan(const PlanRequest& request) {
     last_.from_level = last_.to_level = controller_.level();
   }
   return res;
+}
+
+namespace {
+
+PlannerSwitch to_switch(const AdaptiveDecision& d) {
+  PlannerSwitch s;
+  s.plan_index = d.plan_index;
+  s.trigger = to_string(d.trigger);
+  s.reason = d.reason;
+  s.from_family = d.from_family;
+  s.from_level = d.from_level;
+  s.to_family = d.to_family;
+  s.to_level = d.to_level;
+  return s;
+}
+
+}  // namespace
+
+PlannerTelemetry AdaptivePlanner::telemetry() const {
+  PlannerTelemetry t;
+  t.dispersion = dispersion();
+  t.vertices = vertices();
+  t.family = family();
+  t.level = level();
+  t.family_name = family_name();
+  if (last_.trigger != AdaptiveTrigger::none) t.last_switch = to_switch(last_);
+  return t;
+}
+
+std::vector<PlannerSwitch> AdaptivePlanner::switches() const {
+  std::vector<PlannerSwitch> out;
+  for (const auto& d : controller_.switches()) out.push_back(to_switch(d));
+  return out;
 }
 
 }  // namespace canopy

@@ -18,16 +18,35 @@ TimingMode parse_timing_mode(const std::string& s) {
   throw InvalidArgument(fmt::format("timing '{}': expected work or wall", s));
 }
 
+const char* to_string(ReplanEvent e) {
+  switch (e) {
+    case ReplanEvent::committed: return "plan";
+    case ReplanEvent::no_plan: return "no plan";
+    case ReplanEvent::over_budget: return "over budget";
+    case ReplanEvent::late_plan: return "late plan";
+    case ReplanEvent::unsafe_commit: return "unsafe commit";
+    case ReplanEvent::bad_start: return "bad start";
+    case ReplanEvent::brake_to_limits: return "brake to limits";
+  }
+  return "?";
+}
+
+bool is_timeout(ReplanEvent e, PlanStatus status) {
+  return e == ReplanEvent::over_budget || e == ReplanEvent::late_plan ||
+         (e == ReplanEvent::no_plan && status == PlanStatus::budget_exhausted);
+}
+
 void MissionConfig::validate(int dim) const {
   auto positive = [](double v, const char* name) {
     if (!(v > 0) || !std::isfinite(v)) throw InvalidArgument(fmt::format("mission: {} must be positive", name));
   };
   positive(replan_period, "replan_period");
   positive(budget_ms, "budget_ms");
-  positive(ms_per_check, "ms_per_check");
-  if (!(checks_per_bvp >= 0) || !std::isfinite(checks_per_bvp) || !(checks_per_generated >= 0) ||
-      !std::isfinite(checks_per_generated))
-    throw InvalidArgument("mission: checks_per_bvp and checks_per_generated must be finite and >= 0");
+  try {
+    work.validate();
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(fmt::format("mission: {}", e.what()));
+  }
   positive(local_goal_tolerance, "local_goal_tolerance");
   positive(goal_tolerance, "goal_tolerance");
   if (!(robot_radius >= 0) || !std::isfinite(robot_radius)) throw InvalidArgument("mission: robot_radius must be >= 0");
@@ -133,7 +152,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   Trajectory plan;
   bool accepted = false;
   if (!dyn.admits(start, 1e-6)) {
-    rec.event = "brake to limits";
+    rec.event = ReplanEvent::brake_to_limits;
     rec.status = PlanStatus::invalid_start;
   } else {
     PlanRequest req;
@@ -147,8 +166,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     // fail whenever no BVP from the ball to that state is free.
     if (rec.local_goal_is_mission_goal) req.goal.tolerance = cfg_.goal_tolerance;
     if (cfg_.timing == TimingMode::work) {
-      req.budget.collision_checks = static_cast<std::uint64_t>(std::floor(rec.budget_ms / cfg_.ms_per_check));
-      req.budget.work_cost = cfg_.work_cost();
+      req.budget = Budget::work_ms(rec.budget_ms, cfg_.work);
     } else {
       req.budget.wall_ms = rec.budget_ms;
     }
@@ -160,14 +178,16 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     rec.wall_ms = res.stats.time_ms;
     rec.online_bvps = res.stats.online_bvps;
     rec.generated = res.stats.generated;
-    rec.planning_ms = cfg_.timing == TimingMode::work ? work_units(res.stats, cfg_.work_cost()) * cfg_.ms_per_check
-                                                      : res.stats.time_ms;
+    rec.planning_ms = cfg_.timing == TimingMode::work ? work_ms(res.stats, cfg_.work) : res.stats.time_ms;
     if (!res.solved()) {
-      rec.event = fmt::format("no plan: {}", res.message.empty() ? "not solved" : res.message);
+      rec.event = ReplanEvent::no_plan;
+      rec.message = res.message.empty() ? "not solved" : res.message;
     } else if (rec.planning_ms > cfg_.replan_period * scale * 1000) {
-      rec.event = "late plan";  // found after the plan should have started
+      rec.event = ReplanEvent::late_plan;  // found after the plan should have started
+    } else if (rec.planning_ms > rec.budget_ms) {
+      rec.event = ReplanEvent::over_budget;  // found, but after its budget: a timeout
     } else if (res.trajectory.empty() || res.trajectory.state_at(0, order_).max_abs_diff(start) > 1e-6) {
-      rec.event = "plan does not start at the start state";
+      rec.event = ReplanEvent::bad_start;
     } else {
       plan = std::move(res.trajectory);
       accepted = true;
@@ -191,9 +211,9 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
       commit(piece, tail);
       intent_ = plan.slice(period, plan.duration());
       rec.committed = true;
-      rec.event = "plan";
+      rec.event = ReplanEvent::committed;
     } else {
-      rec.event = "unsafe commit";
+      rec.event = ReplanEvent::unsafe_commit;
     }
   }
   if (!rec.committed) {

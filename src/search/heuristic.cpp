@@ -124,7 +124,47 @@ std::optional<std::pair<PlanStatus, std::string>> check_request(const PlanReques
     ++checks;
     if (map.blocked(VecX(f.pos()))) return R{PlanStatus::invalid_goal, "the exact final state is in collision"};
   }
+  if (!(g.shot_radius >= 0) || !std::isfinite(g.shot_radius))
+    return R{PlanStatus::invalid_goal, fmt::format("the shot radius must be finite and >= 0, got {}", g.shot_radius)};
+  if (g.unfinished_cost) {
+    if (!g.exact_final) return R{PlanStatus::invalid_goal, "unfinished_cost needs an exact final state"};
+    if (!(*g.unfinished_cost >= 0) || !std::isfinite(*g.unfinished_cost))
+      return R{PlanStatus::invalid_goal, fmt::format("unfinished_cost must be finite and >= 0, got {}", *g.unfinished_cost)};
+  }
+  if (!(r.budget.work_units >= 0)) return R{PlanStatus::invalid_request, "the work budget is negative or NaN"};
+  try {
+    r.budget.work_model.validate();
+  } catch (const InvalidArgument& e) {
+    return R{PlanStatus::invalid_request, e.what()};
+  }
   return std::nullopt;
+}
+
+void WorkModel::validate() const {
+  auto check = [](double v, const char* name, bool positive) {
+    if (!std::isfinite(v) || (positive ? !(v > 0) : !(v >= 0)))
+      throw InvalidArgument(fmt::format("work model: {} must be finite and {}, got {}", name, positive ? "> 0" : ">= 0", v));
+  };
+  check(ms_per_check, "ms_per_check", true);
+  check(checks_per_bvp, "checks_per_bvp", false);
+  check(checks_per_generated, "checks_per_generated", false);
+  check(checks_per_bound, "checks_per_bound", false);
+}
+
+Budget Budget::work_ms(double ms, const WorkModel& model) {
+  Budget b;
+  b.work_model = model;
+  b.work_units = ms / model.ms_per_check;
+  return b;
+}
+
+Budget Budget::point_queries(std::uint64_t n) {
+  Budget b;
+  b.work_model.checks_per_bvp = 0;
+  b.work_model.checks_per_generated = 0;
+  b.work_model.checks_per_bound = 0;
+  b.work_units = static_cast<double>(n);
+  return b;
 }
 
 double elapsed_ms(std::chrono::steady_clock::time_point t0) {

@@ -4,13 +4,9 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "canopy/search/astar.hpp"
+
 namespace canopy {
-
-namespace {
-constexpr std::uint32_t kNone = KeyIndex::kNone;
-const SearchKey kGoalKey{~0ULL, ~0ULL, ~0ULL};
-
-}  // namespace
 
 const char* to_string(ControlKind c) { return c == ControlKind::acc ? "acc" : "jerk"; }
 
@@ -49,8 +45,76 @@ void InputSamplingOptions::validate() const {
   collision.validate();
 }
 
+namespace {
+
+/// The baseline as an A* space: a state is the exact state reached (keyed by its quantisation),
+/// its successors the primitives of every input that keeps the limits.
+class InputSpace {
+ public:
+  using Payload = State;
+  static constexpr bool kPayloadMayChange = true;  ///< a de-duplicated state keeps the exact state of its best parent
+
+  const InputSamplingPlanner* self = nullptr;
+  const CollisionChecker* checker = nullptr;
+  const OccupancyGrid* map = nullptr;
+  PlanStats* stats = nullptr;
+
+  SearchKey key(const State& s) const { return self->key_of(s); }
+  State state(const State& s) const { return s; }
+
+  template <class Offer>
+  bool expand(const State& s, Offer&& offer) {
+    PlanStats& st = *stats;
+    const auto& inputs = self->inputs();
+    const auto& costs = self->input_costs();
+    const double dt = self->options().dt;
+    const int order = self->dynamics().order;
+    const VecX zero = VecX::Zero(s.dim());
+    for (std::uint32_t k = 0; k < inputs.size(); ++k) {
+      if (!self->primitive(s, inputs[k], seg_, speed_)) {
+        ++st.generated;  // an input the limits reject costs its primitive, like a generated state
+        continue;
+      }
+      const State to = seg_.state_at(dt, order);
+      auto check = [&] { return checker->segment_free(*map, seg_, zero, speed_, st.collision_checks); };
+      if (!offer(key(to), to, k, costs[k], check)) return false;
+    }
+    return true;
+  }
+  bool edge_free(const State& parent, std::uint32_t k, PlanStats& st) {
+    if (!self->primitive(parent, self->inputs()[k], seg_, speed_)) return false;
+    return checker->segment_free(*map, seg_, VecX::Zero(parent.dim()), speed_, st.collision_checks);
+  }
+  void append(const State& parent, std::uint32_t k, Trajectory& out) const {
+    PolySegment p;
+    double sp = 0;
+    self->primitive(parent, self->inputs()[k], p, sp);
+    out.append(p);
+  }
+  const char* no_path_message() const { return "the open list is exhausted: no sequence of inputs reaches the goal"; }
+
+ private:
+  PolySegment seg_;
+  double speed_ = 0;
+};
+
+}  // namespace
+
+struct InputSamplingPlanner::Impl {
+  BvpSolver solver;  ///< final-segment shots
+  AStarCore<InputSpace> core;
+  InputSpace space;
+  Impl(const Dynamics& d, BvpOptions o) : solver(d, o) {}
+};
+
+InputSamplingPlanner::~InputSamplingPlanner() = default;
+InputSamplingPlanner::InputSamplingPlanner(InputSamplingPlanner&&) noexcept = default;
+InputSamplingPlanner& InputSamplingPlanner::operator=(InputSamplingPlanner&&) noexcept = default;
+const std::vector<VecX>& InputSamplingPlanner::visited() const { return impl_->core.visited(); }
+
 InputSamplingPlanner::InputSamplingPlanner(InputSamplingOptions options)
-    : opt_(options), dyn_((opt_.validate(), opt_.dynamics())), solver_(dyn_, BvpOptions{opt_.rho, opt_.max_duration}) {
+    : opt_(options), dyn_((opt_.validate(), opt_.dynamics())) {
+  impl_ = std::make_unique<Impl>(dyn_, BvpOptions{opt_.rho, opt_.max_duration});
   const int d = opt_.dim;
   const int per = 2 * opt_.levels + 1;
   int total = 1;
@@ -124,145 +188,45 @@ bool InputSamplingPlanner::primitive(const State& s, const VecX& u, PolySegment&
 }
 
 PlanResult InputSamplingPlanner::plan(const PlanRequest& req) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Termination term(req.budget, req.cancel);
   PlanResult res;
   res.epsilon = opt_.epsilon;
   PlanStats& st = res.stats;
-  auto finish = [&](PlanStatus s, std::string msg) { return finish_result(res, s, std::move(msg), t0); };
-  visited_.clear();
-  index_.clear();
-  open_.clear();
-  nodes_.clear();
-  std::vector<PolySegment> finals;
-
-  if (auto bad = check_request(req, dyn_, st.collision_checks)) return finish(bad->first, bad->second);
-  const OccupancyGrid& map = *req.map;
+  if (auto bad = check_request(req, dyn_, st.collision_checks))
+    return finish_result(res, bad->first, bad->second, term.start());
   const CollisionChecker checker(opt_.collision, req.clearance);
-  const GoalRegion& goal = req.goal;
-  const double eps = opt_.epsilon;
-  auto h_of = [&](const State& s) { return heuristic_cost(opt_.heuristic, s, goal, dyn_.limits, opt_.rho); };
-  auto over_checks = [&] {
-    return work_units(st, req.budget.work_cost) > static_cast<double>(req.budget.collision_checks);
-  };
-  const VecX zero = VecX::Zero(opt_.dim);
+  InputSpace& sp = impl_->space;
+  sp.self = this;
+  sp.checker = &checker;
+  sp.map = req.map;
+  sp.stats = &st;
+  const auto heuristic = [&](const State& s) { return heuristic_cost(opt_.heuristic, s, req.goal, dyn_.limits, opt_.rho); };
+  AStarOptions ao;
+  ao.epsilon = opt_.epsilon;
+  ao.record_visited = opt_.record_visited;
+  return impl_->core.run(sp, req.start, req, ao, heuristic, impl_->solver, checker, term, res);
+}
 
-  {
-    bool ins = false;
-    index_.insert(key_of(req.start), 0, ins);
-    Node n;
-    n.state = req.start;
-    n.g = 0;
-    n.h = h_of(req.start);
-    nodes_.push_back(n);
-    open_.push({eps * n.h, 0.0, 0, kNone, kNone});
-  }
-  std::uint32_t goal_node = kNone;
-  PolySegment seg;
-  double speed = 0;
-  while (!open_.empty()) {
-    if (req.cancel && req.cancel->load(std::memory_order_relaxed)) return finish(PlanStatus::cancelled, "cancelled");
-    if (st.expansions >= req.budget.expansions) return finish(PlanStatus::budget_exhausted, "expansion budget exhausted");
-    if (std::isfinite(req.budget.wall_ms) && elapsed_ms(t0) > req.budget.wall_ms)
-      return finish(PlanStatus::budget_exhausted, "wall-clock budget exhausted");
-    st.peak_workspace = std::max(st.peak_workspace, nodes_.size() + open_.size());
-    const OpenEntry e = open_.pop();
-    if (nodes_[e.node].closed || e.g > nodes_[e.node].g) continue;
-    const std::uint32_t ni = e.node;
-    nodes_[ni].closed = true;
-    if (ni == goal_node) break;
-    ++st.expansions;
-    const State s = nodes_[ni].state;
-    const double gs = nodes_[ni].g;
-    if (opt_.record_visited) visited_.push_back(s.pos());
-    if (in_goal_region(s, goal)) {
-      if (!goal.exact_final) {
-        goal_node = ni;
-        break;
-      }
-      PolySegment fs;
-      ++st.online_bvps;
-      const BvpResult br = solver_.solve(s, *goal.exact_final, fs);
-      if (br.ok()) {
-        const bool free = checker.segment_free(map, fs, zero, speed_bound(fs) * (1 + 1e-6) + 1e-9, st.collision_checks);
-        if (over_checks()) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
-        if (free) {
-          bool ins = false;
-          const auto gi = index_.insert(kGoalKey, static_cast<std::uint32_t>(nodes_.size()), ins);
-          if (ins) {
-            Node gn;
-            gn.state = *goal.exact_final;
-            nodes_.push_back(gn);
-          }
-          goal_node = gi;
-          const double g2 = gs + br.cost;
-          if (g2 < nodes_[gi].g) {
-            nodes_[gi].g = g2;
-            nodes_[gi].parent = ni;
-            finals.push_back(fs);
-            nodes_[gi].input = static_cast<std::uint32_t>(finals.size() - 1) | 0x80000000u;
-            open_.push({g2, g2, gi, ni, 0});
-          }
-        }
-      }
-    }
-    for (std::uint32_t k = 0; k < inputs_.size(); ++k) {
-      if (!primitive(s, inputs_[k], seg, speed)) continue;
-      State to = seg.state_at(opt_.dt, dyn_.order);
-      const SearchKey key = key_of(to);
-      bool inserted = false;
-      const auto idx = index_.insert(key, static_cast<std::uint32_t>(nodes_.size()), inserted);
-      if (inserted) {
-        Node m;
-        m.state = to;
-        m.h = h_of(to);
-        nodes_.push_back(m);
-      }
-      if (nodes_[idx].closed) continue;
-      ++st.generated;
-      const double g2 = gs + input_cost_[k];
-      if (g2 >= nodes_[idx].g) continue;
-      const bool free = checker.segment_free(map, seg, zero, speed, st.collision_checks);
-      if (over_checks()) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
-      if (!free) continue;
-      Node& m = nodes_[idx];
-      // A de-duplicated state keeps the exact state of the primitive that reached it best, so
-      // the plan stays continuous (successors are generated from the stored state).
-      m.state = to;
-      m.h = h_of(to);
-      m.g = g2;
-      m.parent = ni;
-      m.input = k;
-      open_.push({g2 + eps * m.h, g2, idx, ni, k});
-    }
-  }
-  if (goal_node == kNone || !nodes_[goal_node].closed)
-    return finish(PlanStatus::no_path, "the open list is exhausted: no sequence of inputs reaches the goal");
+void BaselineSpec::validate() const {
+  if (levels < 1 || levels > 10) throw InvalidArgument(fmt::format("baseline: levels must be in 1..10, got {}", levels));
+  if (!(u_max > 0) || !std::isfinite(u_max)) throw InvalidArgument(fmt::format("baseline: u_max must be positive, got {}", u_max));
+  if (!(dt > 0) || !std::isfinite(dt)) throw InvalidArgument(fmt::format("baseline: dt must be positive, got {}", dt));
+}
 
-  std::vector<std::uint32_t> chain;
-  for (std::uint32_t i = goal_node; nodes_[i].parent != kNone; i = nodes_[i].parent) chain.push_back(i);
-  Trajectory traj;
-  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-    const Node& n = nodes_[*it];
-    if (n.input & 0x80000000u) {
-      traj.append(finals[n.input & 0x7fffffffu]);
-    } else {
-      PolySegment p;
-      double sp = 0;
-      primitive(nodes_[n.parent].state, inputs_[n.input], p, sp);
-      traj.append(p);
-    }
-  }
-  if (traj.empty()) {
-    // Start already in the goal region: a zero-length plan in the start state (all of its
-    // derivatives, so a moving start is not reported at rest).
-    PolySegment hold(opt_.dim, dyn_.order, 0.0);
-    for (int i = 0; i < opt_.dim; ++i)
-      for (int k = 0; k < dyn_.order; ++k) hold.coeff(i, k) = req.start(k, i) / (k == 2 ? 2.0 : 1.0);
-    traj.append(hold);
-  }
-  res.trajectory = std::move(traj);
-  res.cost = nodes_[goal_node].g;
-  return finish(PlanStatus::solved, "solved");
+InputSamplingOptions baseline_options(const Dynamics& dyn, double rho, const BaselineSpec& spec) {
+  spec.validate();
+  InputSamplingOptions io;
+  io.dim = dyn.dim;
+  io.limits = dyn.limits;
+  io.rho = rho;
+  io.control = dyn.order == 2 ? ControlKind::acc : ControlKind::jerk;
+  io.levels = spec.levels;
+  io.dt = spec.dt;
+  io.u_max = spec.u_max;
+  if (std::isfinite(io.limits.amax))
+    io.u_max = std::min(io.u_max, io.control == ControlKind::acc ? io.limits.amax : io.limits.amax / io.dt);
+  if (io.control == ControlKind::jerk && std::isfinite(io.limits.jmax)) io.u_max = std::min(io.u_max, io.limits.jmax);
+  return io;
 }
 
 }  // namespace canopy

@@ -1,21 +1,122 @@
 #include "canopy/search/lattice_planner.hpp"
 
-#include <chrono>
+#include <atomic>
 #include <cmath>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
+
+#include "canopy/search/astar.hpp"
 
 namespace canopy {
 
 namespace {
 constexpr std::uint32_t kNone = KeyIndex::kNone;
 constexpr std::uint32_t kStartBit = 0x80000000u;  // edge id of an online start BVP
-constexpr std::uint32_t kFinalBit = 0x40000000u;  // edge id of an exact final BVP segment
 constexpr std::uint32_t kIdMask = 0x3fffffffu;
-const SearchKey kGoalKey{~0ULL, ~0ULL, ~0ULL};
 const SearchKey kStartKey{~0ULL, ~0ULL, ~1ULL};
 
+struct StartEdge {
+  std::uint32_t vertex = 0;
+  std::array<int, 3> tile{0, 0, 0};
+  double cost = kInf;
+  double speed = 0;
+  PolySegment segment;
+};
+
+/// The lattice as an A* space: a state is (vertex, tile) with the lattice anchored at the start
+/// position; the moving start is a virtual root whose edges are the online start BVPs.
+class LatticeSpace {
+ public:
+  struct Payload {
+    std::uint32_t vertex = kNone;  ///< kNone: the moving start
+    std::array<int, 3> tile{0, 0, 0};
+  };
+  static constexpr bool kPayloadMayChange = false;
+
+  const LatticeGraph* g = nullptr;
+  const std::vector<float>* edge_speed = nullptr;
+  const std::vector<StartEdge>* start_edges = nullptr;
+  const CollisionChecker* checker = nullptr;
+  const OccupancyGrid* map = nullptr;
+  PlanStats* stats = nullptr;
+  VecX anchor;
+  State start;
+
+  SearchKey key(const Payload& p) const {
+    if (p.vertex == kNone) return kStartKey;
+    return SearchKey{p.vertex,
+                     static_cast<std::uint64_t>(static_cast<std::uint32_t>(p.tile[0])) |
+                         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(p.tile[1])) << 32),
+                     static_cast<std::uint64_t>(static_cast<std::uint32_t>(p.tile[2]))};
+  }
+  VecX offset(const Payload& p) const {
+    VecX off = g->tile_origin(p.tile);
+    off += anchor;
+    return off;
+  }
+  State state(const Payload& p) const { return p.vertex == kNone ? start : g->vertex(p.vertex).translated(offset(p)); }
+
+  template <class Offer>
+  bool expand(const Payload& p, Offer&& offer) {
+    PlanStats& st = *stats;
+    if (p.vertex == kNone) {
+      for (std::size_t i = 0; i < start_edges->size(); ++i) {
+        const StartEdge& se = (*start_edges)[i];
+        if (!std::isfinite(se.cost)) continue;
+        const Payload child{se.vertex, se.tile};
+        auto check = [&] { return checker->segment_free(*map, se.segment, anchor, se.speed, st.collision_checks); };
+        if (!offer(key(child), child, kStartBit | static_cast<std::uint32_t>(i), se.cost, check)) return false;
+      }
+      return true;
+    }
+    const VecX off = offset(p);
+    const auto edges = g->out_edges(p.vertex);
+    const std::size_t base = g->edge_index(p.vertex, 0);
+    for (std::size_t k = 0; k < edges.size(); ++k) {
+      const LatticeEdge& le = edges[k];
+      const Payload child{le.to, {p.tile[0] + le.tile[0], p.tile[1] + le.tile[1], p.tile[2] + le.tile[2]}};
+      const std::size_t eid = base + k;
+      auto check = [&] {
+        return checker->segment_free(*map, g->segment(eid), off, (*edge_speed)[eid], st.collision_checks);
+      };
+      if (!offer(key(child), child, static_cast<std::uint32_t>(eid), le.cost, check)) return false;
+    }
+    return true;
+  }
+
+  bool edge_free(const Payload& parent, std::uint32_t eid, PlanStats& st) const {
+    if (eid & kStartBit) {
+      const StartEdge& se = (*start_edges)[eid & kIdMask];
+      return checker->segment_free(*map, se.segment, anchor, se.speed, st.collision_checks);
+    }
+    return checker->segment_free(*map, g->segment(eid), offset(parent), (*edge_speed)[eid], st.collision_checks);
+  }
+
+  void append(const Payload& parent, std::uint32_t eid, Trajectory& out) const {
+    if (eid & kStartBit) {
+      out.append((*start_edges)[eid & kIdMask].segment.translated(anchor));
+      return;
+    }
+    out.append(g->segment(eid).translated(offset(parent)));
+  }
+
+  const char* no_path_message() const { return "the open list is exhausted: no path within the lattice"; }
+};
+
 }  // namespace
+
+struct LatticePlanner::Impl {
+  BvpSolver solver;
+  CostBound start_bound;          ///< prunes the start's online BVPs (rigorous)
+  std::vector<float> edge_speed;  ///< speed bound of each CSR edge's polynomial
+  // per-query workspace, reused
+  AStarCore<LatticeSpace> core;
+  LatticeSpace space;
+  std::vector<StartEdge> start_edges;
+  std::vector<std::pair<std::uint32_t, std::array<int, 3>>> start_candidates;
+
+  Impl(const LatticeGraph& g) : solver(g.dynamics(), g.params().bvp_options()), start_bound(g.params()) {}
+};
 
 void LatticePlannerOptions::validate() const {
   if (!(epsilon >= 1) || !std::isfinite(epsilon))
@@ -25,41 +126,53 @@ void LatticePlannerOptions::validate() const {
 }
 
 LatticePlanner::LatticePlanner(LatticeGraphPtr graph, LatticePlannerOptions options)
-    : graph_(std::move(graph)),
-      opt_(options),
-      solver_(graph_ ? graph_->dynamics() : Dynamics{}, graph_ ? graph_->params().bvp_options() : BvpOptions{}) {
+    : graph_(std::move(graph)), opt_(options) {
   if (!graph_) throw InvalidArgument("LatticePlanner: null graph");
   if (graph_->num_vertices() == 0) throw InvalidArgument("LatticePlanner: the graph has no vertex");
   opt_.validate();
-  start_bound_.emplace(graph_->params());
-  edge_speed_.resize(graph_->num_edges());
+  impl_ = std::make_unique<Impl>(*graph_);
+  auto& speed = impl_->edge_speed;
+  speed.resize(graph_->num_edges());
   tbb::parallel_for(std::size_t{0}, graph_->num_edges(), [&](std::size_t e) {
     // round up so the float never under-estimates the bound
-    edge_speed_[e] = static_cast<float>(speed_bound(graph_->segment(e)) * (1 + 1e-6) + 1e-9);
+    speed[e] = static_cast<float>(speed_bound(graph_->segment(e)) * (1 + 1e-6) + 1e-9);
   });
 }
 
-SearchKey LatticePlanner::key_of(std::uint32_t vertex, const std::array<int, 3>& t) const {
-  return SearchKey{vertex,
-                   static_cast<std::uint64_t>(static_cast<std::uint32_t>(t[0])) |
-                       (static_cast<std::uint64_t>(static_cast<std::uint32_t>(t[1])) << 32),
-                   static_cast<std::uint64_t>(static_cast<std::uint32_t>(t[2]))};
+LatticePlanner::~LatticePlanner() = default;
+LatticePlanner::LatticePlanner(LatticePlanner&&) noexcept = default;
+LatticePlanner& LatticePlanner::operator=(LatticePlanner&&) noexcept = default;
+
+const std::vector<VecX>& LatticePlanner::visited() const { return impl_->core.visited(); }
+
+PlannerTelemetry LatticePlanner::telemetry() const {
+  PlannerTelemetry t;
+  t.dispersion = graph_->dispersion();
+  t.vertices = graph_->num_vertices();
+  return t;
 }
 
-State LatticePlanner::node_state(const Node& n) const {
-  VecX off = graph_->tile_origin(n.tile);
-  off += anchor_;
-  return graph_->vertex(n.vertex).translated(off);
-}
+namespace {
 
-std::size_t LatticePlanner::connect_start(const State& start_rel, PlanStats& stats) {
-  const LatticeGraph& g = *graph_;
+/// Connects a moving start to the lattice by online BVPs to every vertex copy (tile 0 and its
+/// neighbours) whose cost is <= start_cost_factor x dispersion (x 4 once when none is
+/// feasible), pruned by rigorous lower bounds first. Every bound test and BVP is charged; the
+/// BVPs run in parallel and stop early when the query is cancelled or past its deadline.
+/// Returns the number of feasible edges, or the reason to stop.
+std::optional<Termination::Stop> connect_start(const LatticeGraph& g, const LatticePlannerOptions& opt,
+                                               const BvpSolver& solver,
+                                               const CostBound& bound, const State& start_rel,
+                                               std::vector<std::pair<std::uint32_t, std::array<int, 3>>>& candidates,
+                                               std::vector<StartEdge>& edges, const Termination& term, PlanStats& st,
+                                               std::size_t& feasible) {
   const int d = g.dim();
   const int r = g.params().tiled ? 1 : 0;
-  double bound = opt_.start_cost_factor * g.dispersion();
-  if (!std::isfinite(bound)) bound = kInf;
-  for (int attempt = 0; attempt < 2; ++attempt, bound *= 4) {
-    start_candidates_.clear();
+  double limit = opt.start_cost_factor * g.dispersion();
+  if (!std::isfinite(limit)) limit = kInf;
+  const double per_bvp = term.budget().work_model.checks_per_bvp;
+  feasible = 0;
+  for (int attempt = 0; attempt < 2; ++attempt, limit *= 4) {
+    candidates.clear();
     for (int tz = (d == 3 ? -r : 0); tz <= (d == 3 ? r : 0); ++tz)
       for (int ty = -r; ty <= r; ++ty)
         for (int tx = -r; tx <= r; ++tx) {
@@ -67,234 +180,98 @@ std::size_t LatticePlanner::connect_start(const State& start_rel, PlanStats& sta
           const VecX off = g.tile_origin(tile);
           for (std::uint32_t j = 0; j < g.num_vertices(); ++j) {
             const State to = g.vertex(j).translated(off);
-            if (solver_.lower_bound(start_rel, to) <= bound &&
-                !start_bound_->at_least(start_rel, to, bound * (1 + 1e-9) + 1e-12))
-              start_candidates_.emplace_back(j, tile);
+            ++st.bound_tests;
+            if (solver.lower_bound(start_rel, to) <= limit && !bound.at_least(start_rel, to, limit * (1 + 1e-9) + 1e-12))
+              candidates.emplace_back(j, tile);
           }
         }
-    start_edges_.assign(start_candidates_.size(), StartEdge{});
+    if (term.work_exhausted(st)) return Termination::kWorkExhausted;
+    // The BVPs' work is known before they run: stop rather than solve past the budget.
+    if (static_cast<double>(candidates.size()) * per_bvp > term.work_left(st))
+      return Termination::Stop{PlanStatus::budget_exhausted, "work budget exhausted: the start connection needs more BVPs than the budget left"};
+    edges.assign(candidates.size(), StartEdge{});
+    std::atomic<bool> stopped{false};
+    std::atomic<std::uint64_t> solved{0};
     auto solve_one = [&](std::size_t i) {
-      StartEdge& se = start_edges_[i];
-      se.vertex = start_candidates_[i].first;
-      se.tile = start_candidates_[i].second;
+      if (stopped.load(std::memory_order_relaxed)) return;
+      if (term.interrupted()) {
+        stopped = true;
+        return;
+      }
+      StartEdge& se = edges[i];
+      se.vertex = candidates[i].first;
+      se.tile = candidates[i].second;
       const State to = g.vertex(se.vertex).translated(g.tile_origin(se.tile));
-      const BvpResult br = solver_.solve(start_rel, to, se.segment);
-      if (br.ok() && br.cost <= bound) {
+      const BvpResult br = solver.solve(start_rel, to, se.segment);
+      solved.fetch_add(1, std::memory_order_relaxed);
+      if (br.ok() && br.cost <= limit) {
         se.cost = br.cost;
         se.speed = speed_bound(se.segment) * (1 + 1e-6) + 1e-9;
       }
     };
-    if (opt_.parallel_start)
-      tbb::parallel_for(std::size_t{0}, start_candidates_.size(), solve_one);
+    if (opt.parallel_start)
+      tbb::parallel_for(std::size_t{0}, candidates.size(), solve_one);
     else
-      for (std::size_t i = 0; i < start_candidates_.size(); ++i) solve_one(i);
-    stats.online_bvps += start_candidates_.size();
-    std::size_t feasible = 0;
-    for (const auto& se : start_edges_) feasible += std::isfinite(se.cost) ? 1 : 0;
-    if (feasible > 0 || !std::isfinite(bound)) return feasible;
+      for (std::size_t i = 0; i < candidates.size(); ++i) solve_one(i);
+    st.online_bvps += solved.load();
+    if (stopped.load()) {
+      if (term.cancelled()) return Termination::Stop{PlanStatus::cancelled, "cancelled"};
+      return Termination::Stop{PlanStatus::budget_exhausted, "wall-clock budget exhausted"};
+    }
+    for (const auto& se : edges) feasible += std::isfinite(se.cost) ? 1 : 0;
+    if (feasible > 0 || !std::isfinite(limit)) return std::nullopt;
   }
-  return 0;
+  return std::nullopt;
 }
 
+}  // namespace
+
 PlanResult LatticePlanner::plan(const PlanRequest& req) {
-  const auto t0 = std::chrono::steady_clock::now();
+  const Termination term(req.budget, req.cancel);
   PlanResult res;
   res.epsilon = opt_.epsilon;
   PlanStats& st = res.stats;
-  auto finish = [&](PlanStatus s, std::string msg) { return finish_result(res, s, std::move(msg), t0); };
-  visited_.clear();
-  index_.clear();
-  open_.clear();
-  nodes_.clear();
-  start_edges_.clear();
-  std::vector<PolySegment> finals;
-  std::vector<double> final_speeds;
+  auto finish = [&](PlanStatus s, std::string msg) { return finish_result(res, s, std::move(msg), term.start()); };
+  Impl& im = *impl_;
+  im.start_edges.clear();
 
   if (auto bad = check_request(req, dynamics(), st.collision_checks)) return finish(bad->first, bad->second);
-  const OccupancyGrid& map = *req.map;
   const CollisionChecker checker(opt_.collision, req.clearance);
   const LatticeGraph& g = *graph_;
-  const GoalRegion& goal = req.goal;
   const Limits& lim = dynamics().limits;
   const double rho = this->rho();
-  const double eps = opt_.epsilon;
-  anchor_ = req.start.pos();
-  const VecX neg_anchor = -anchor_;
+
+  LatticeSpace& sp = im.space;
+  sp.g = &g;
+  sp.edge_speed = &im.edge_speed;
+  sp.start_edges = &im.start_edges;
+  sp.checker = &checker;
+  sp.map = req.map;
+  sp.stats = &st;
+  sp.anchor = req.start.pos();
+  sp.start = req.start;
+  const VecX neg_anchor = -sp.anchor;
   const State start_rel = req.start.translated(neg_anchor);
 
-  auto h_of = [&](const State& s) { return heuristic_cost(opt_.heuristic, s, goal, lim, rho); };
-  auto over_checks = [&] {
-    return work_units(st, req.budget.work_cost) > static_cast<double>(req.budget.collision_checks);
-  };
-
-  // Is the edge `eid` out of node `parent` free?
-  auto edge_free = [&](std::uint32_t parent, std::uint32_t eid) {
-    if (eid & kStartBit) {
-      const StartEdge& se = start_edges_[eid & kIdMask];
-      return checker.segment_free(map, se.segment, anchor_, se.speed, st.collision_checks);
-    }
-    if (eid & kFinalBit) {
-      const VecX zero = VecX::Zero(g.dim());
-      return checker.segment_free(map, finals[eid & kIdMask], zero, final_speeds[eid & kIdMask],
-                                  st.collision_checks);
-    }
-    VecX off = g.tile_origin(nodes_[parent].tile);
-    off += anchor_;
-    return checker.segment_free(map, g.segment(eid), off, edge_speed_[eid], st.collision_checks);
-  };
-
-  // Offers a successor through edge `eid` of cost `c`; returns false when the work budget ran out.
-  auto relax = [&](std::uint32_t parent, std::uint32_t eid, const SearchKey& key, std::uint32_t vertex,
-                   const std::array<int, 3>& tile, double c) {
-    bool inserted = false;
-    const auto idx = index_.insert(key, static_cast<std::uint32_t>(nodes_.size()), inserted);
-    if (inserted) {
-      Node m;
-      m.vertex = vertex;
-      m.tile = tile;
-      m.h = vertex == kNone ? 0.0 : h_of(node_state(m));
-      nodes_.push_back(m);
-    }
-    Node& m = nodes_[idx];
-    if (m.closed) return true;
-    ++st.generated;
-    const double g2 = nodes_[parent].g + c;
-    if (!opt_.lazy) {
-      if (g2 >= m.g) return true;
-      if (!edge_free(parent, eid)) return !over_checks();
-      if (over_checks()) return false;
-      Node& mm = nodes_[idx];
-      mm.g = g2;
-      mm.parent = parent;
-      mm.edge = eid;
-      open_.push({g2 + eps * mm.h, g2, idx, parent, eid});
-    } else {
-      if (g2 < m.g) m.g = g2;  // best queued cost (not yet verified)
-      open_.push({g2 + eps * m.h, g2, idx, parent, eid});
-    }
-    return true;
-  };
-
-  // Root.
-  std::uint32_t root = 0;
+  LatticeSpace::Payload root;
   if (start_rel.max_abs_diff(g.vertex(0)) <= 1e-12) {
-    bool ins = false;
-    index_.insert(key_of(0, {0, 0, 0}), 0, ins);
-    Node n;
-    n.vertex = 0;
-    n.g = 0;
-    n.h = h_of(req.start);
-    nodes_.push_back(n);
-    open_.push({eps * n.h, 0.0, 0, kNone, kNone});
+    root.vertex = 0;  // a start at rest is vertex 0 of tile 0 exactly
   } else {
-    bool ins = false;
-    index_.insert(kStartKey, 0, ins);
-    Node n;
-    n.vertex = kNone;
-    n.g = 0;
-    n.h = h_of(req.start);
-    n.closed = true;
-    nodes_.push_back(n);
-    // Connecting the start counts as its expansion, so it needs one from the budget too.
+    // Connecting the start is its expansion, so it needs one from the budget too.
     if (st.expansions >= req.budget.expansions) return finish(PlanStatus::budget_exhausted, "expansion budget exhausted");
-    if (connect_start(start_rel, st) == 0)
-      return finish(PlanStatus::no_path, "no online BVP connects the moving start to the lattice");
-    if (over_checks()) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
-    ++st.expansions;
-    for (std::size_t i = 0; i < start_edges_.size(); ++i) {
-      const StartEdge& se = start_edges_[i];
-      if (!std::isfinite(se.cost)) continue;
-      if (!relax(root, kStartBit | static_cast<std::uint32_t>(i), key_of(se.vertex, se.tile), se.vertex, se.tile,
-                 se.cost))
-        return finish(PlanStatus::budget_exhausted, "work budget exhausted");
-    }
+    std::size_t feasible = 0;
+    if (auto stop = connect_start(g, opt_, im.solver, im.start_bound, start_rel, im.start_candidates,
+                                  im.start_edges, term, st, feasible))
+      return finish(stop->status, stop->message);
+    if (feasible == 0) return finish(PlanStatus::no_path, "no online BVP connects the moving start to the lattice");
+    if (term.work_exhausted(st)) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
   }
-  std::uint32_t goal_node = kNone;
-
-  while (!open_.empty()) {
-    if (req.cancel && req.cancel->load(std::memory_order_relaxed))
-      return finish(PlanStatus::cancelled, "cancelled");
-    if (st.expansions >= req.budget.expansions) return finish(PlanStatus::budget_exhausted, "expansion budget exhausted");
-    if (std::isfinite(req.budget.wall_ms) && elapsed_ms(t0) > req.budget.wall_ms)
-      return finish(PlanStatus::budget_exhausted, "wall-clock budget exhausted");
-    st.peak_workspace = std::max(st.peak_workspace, nodes_.size() + open_.size());
-    const OpenEntry e = open_.pop();
-    if (nodes_[e.node].closed) continue;
-    if (!opt_.lazy && e.g > nodes_[e.node].g) continue;  // stale entry
-    if (opt_.lazy && e.parent != kNone) {
-      const bool free = edge_free(e.parent, e.edge);
-      if (over_checks()) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
-      if (!free) continue;
-      Node& n = nodes_[e.node];
-      n.g = e.g;
-      n.parent = e.parent;
-      n.edge = e.edge;
-    }
-    const std::uint32_t ni = e.node;
-    nodes_[ni].closed = true;
-    if (ni == goal_node) break;
-    ++st.expansions;
-    const Node n = nodes_[ni];
-    const State s = node_state(n);
-    if (opt_.record_visited) visited_.push_back(s.pos());
-    if (in_goal_region(s, goal)) {
-      if (!goal.exact_final) {
-        goal_node = ni;
-        break;
-      }
-      PolySegment seg;
-      ++st.online_bvps;
-      const BvpResult br = solver_.solve(s, *goal.exact_final, seg);
-      if (br.ok()) {
-        const std::uint32_t fid = kFinalBit | static_cast<std::uint32_t>(finals.size());
-        finals.push_back(seg);
-        final_speeds.push_back(speed_bound(seg) * (1 + 1e-6) + 1e-9);
-        const bool lazy = opt_.lazy;
-        opt_.lazy = false;  // the final segment is always checked before it is queued
-        const bool ok = relax(ni, fid, kGoalKey, kNone, {0, 0, 0}, br.cost);
-        opt_.lazy = lazy;
-        goal_node = index_.find(kGoalKey);
-        if (!ok) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
-      }
-    }
-    const auto edges = g.out_edges(n.vertex);
-    for (std::size_t k = 0; k < edges.size(); ++k) {
-      const LatticeEdge& le = edges[k];
-      const std::array<int, 3> tile{n.tile[0] + le.tile[0], n.tile[1] + le.tile[1], n.tile[2] + le.tile[2]};
-      const auto eid = static_cast<std::uint32_t>(g.edge_index(n.vertex, k));
-      if (!relax(ni, eid, key_of(le.to, tile), le.to, tile, le.cost))
-        return finish(PlanStatus::budget_exhausted, "work budget exhausted");
-    }
-  }
-  if (goal_node == kNone || !nodes_[goal_node].closed)
-    return finish(PlanStatus::no_path, "the open list is exhausted: no path within the lattice");
-
-  // Reconstruct.
-  std::vector<std::uint32_t> chain;
-  for (std::uint32_t i = goal_node; nodes_[i].parent != kNone; i = nodes_[i].parent) chain.push_back(i);
-  Trajectory traj;
-  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-    const Node& n = nodes_[*it];
-    const std::uint32_t eid = n.edge;
-    if (eid & kStartBit) {
-      traj.append(start_edges_[eid & kIdMask].segment.translated(anchor_));
-    } else if (eid & kFinalBit) {
-      traj.append(finals[eid & kIdMask]);
-    } else {
-      VecX off = g.tile_origin(nodes_[n.parent].tile);
-      off += anchor_;
-      traj.append(g.segment(eid).translated(off));
-    }
-  }
-  if (traj.empty()) {
-    // Start already in the goal region: a zero-length plan holding the start.
-    PolySegment hold(g.dim(), g.dynamics().order, 0.0);
-    for (int i = 0; i < g.dim(); ++i) hold.coeff(i, 0) = req.start(0, i);
-    traj.append(hold);
-  }
-  res.trajectory = std::move(traj);
-  res.cost = nodes_[goal_node].g;
-  return finish(PlanStatus::solved, "solved");
+  const auto heuristic = [&](const State& s) { return heuristic_cost(opt_.heuristic, s, req.goal, lim, rho); };
+  AStarOptions ao;
+  ao.epsilon = opt_.epsilon;
+  ao.lazy = opt_.lazy;
+  ao.record_visited = opt_.record_visited;
+  return im.core.run(sp, root, req, ao, heuristic, im.solver, checker, term, res);
 }
 
 }  // namespace canopy

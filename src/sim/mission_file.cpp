@@ -59,6 +59,22 @@ struct Reader {
 
 }  // namespace
 
+const char* to_string(PlannerKind k) {
+  switch (k) {
+    case PlannerKind::adaptive: return "adaptive";
+    case PlannerKind::lattice: return "lattice";
+    case PlannerKind::input_sampling: return "input-sampling";
+  }
+  return "?";
+}
+
+PlannerKind parse_planner_kind(const std::string& s) {
+  if (s == "adaptive") return PlannerKind::adaptive;
+  if (s == "lattice") return PlannerKind::lattice;
+  if (s == "input-sampling") return PlannerKind::input_sampling;
+  throw InvalidArgument(fmt::format("planner '{}': expected adaptive, lattice or input-sampling", s));
+}
+
 MissionFile parse_mission_file(const std::string& yaml, const std::string& source, const std::string& base_dir) {
   MissionFile m;
   m.source = source;
@@ -71,24 +87,28 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   if (root.IsNull()) return m;
   const Reader r{source};
   r.check_keys(root, "",
-               {"planner", "lattices", "vertices", "replan_period", "budget_ms", "timing", "ms_per_check", "checks_per_bvp", "checks_per_generated",
+               {"planner", "lattices", "vertices", "replan_period", "budget_ms", "timing", "ms_per_check", "checks_per_bvp", "checks_per_generated", "checks_per_bound",
                 "robot_radius", "window_size", "local_goal_margin", "local_goal_tolerance", "goal_tolerance", "global",
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
                 "input_sampling", "lazy", "description"});
   MissionConfig& mc = m.sim.mission;
+  PlannerSpec& ps = m.planner;
   if (auto n = root["planner"]) {
-    m.planner = r.text(n, "planner");
-    if (m.planner != "adaptive" && m.planner != "lattice" && m.planner != "input-sampling")
+    try {
+      ps.kind = parse_planner_kind(r.text(n, "planner"));
+    } catch (const InvalidArgument&) {
       throw FormatError(source, "planner", "expected adaptive, lattice or input-sampling");
+    }
   }
+  if (auto n = root["description"]) m.description = r.text(n, "description");
   if (auto n = root["lattices"]) {
     if (!n.IsSequence() || n.size() == 0) throw FormatError(source, "lattices", "expected a non-empty list of paths");
     for (std::size_t i = 0; i < n.size(); ++i) {
       const fs::path p = r.text(n[i], fmt::format("lattices[{}]", i));
-      m.lattices.push_back((p.is_absolute() ? p : fs::path(base_dir) / p).lexically_normal().string());
+      ps.lattices.push_back((p.is_absolute() ? p : fs::path(base_dir) / p).lexically_normal().string());
     }
   }
-  if (auto n = root["vertices"]) m.vertices = static_cast<std::size_t>(r.integer(n, "vertices", 0));
+  if (auto n = root["vertices"]) ps.vertices = static_cast<std::size_t>(r.integer(n, "vertices", 0));
   if (auto n = root["replan_period"]) mc.replan_period = r.number(n, "replan_period", 0);
   if (auto n = root["budget_ms"]) mc.budget_ms = r.number(n, "budget_ms", 0);
   if (auto n = root["timing"]) {
@@ -96,9 +116,10 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
     if (t != "work" && t != "wall") throw FormatError(source, "timing", "expected work or wall");
     mc.timing = parse_timing_mode(t);
   }
-  if (auto n = root["ms_per_check"]) mc.ms_per_check = r.number(n, "ms_per_check", 0);
-  if (auto n = root["checks_per_bvp"]) mc.checks_per_bvp = r.number(n, "checks_per_bvp", 0, false);
-  if (auto n = root["checks_per_generated"]) mc.checks_per_generated = r.number(n, "checks_per_generated", 0, false);
+  if (auto n = root["ms_per_check"]) mc.work.ms_per_check = r.number(n, "ms_per_check", 0);
+  if (auto n = root["checks_per_bvp"]) mc.work.checks_per_bvp = r.number(n, "checks_per_bvp", 0, false);
+  if (auto n = root["checks_per_generated"]) mc.work.checks_per_generated = r.number(n, "checks_per_generated", 0, false);
+  if (auto n = root["checks_per_bound"]) mc.work.checks_per_bound = r.number(n, "checks_per_bound", 0, false);
   if (auto n = root["robot_radius"]) mc.robot_radius = r.number(n, "robot_radius", 0, false);
   if (auto n = root["window_size"]) {
     if (!n.IsSequence() || n.size() < 2 || n.size() > 3)
@@ -134,7 +155,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   if (auto a = root["adaptive"]) {
     r.check_keys(a, "adaptive",
                  {"window", "overrun_count", "failure_count", "easy_margin", "easy_block", "memory", "speedup_streak"});
-    AdaptiveParams& p = m.adaptive;
+    AdaptiveParams& p = ps.adaptive;
     if (auto n = a["window"]) p.window = r.integer(n, "adaptive.window", 1);
     if (auto n = a["overrun_count"]) p.overrun_count = r.integer(n, "adaptive.overrun_count", 1);
     if (auto n = a["failure_count"]) p.failure_count = r.integer(n, "adaptive.failure_count", 1);
@@ -150,13 +171,18 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   }
   if (auto a = root["input_sampling"]) {
     r.check_keys(a, "input_sampling", {"u_max", "levels", "dt"});
-    if (auto n = a["u_max"]) m.is_u_max = r.number(n, "input_sampling.u_max", 0);
-    if (auto n = a["levels"]) m.is_levels = r.integer(n, "input_sampling.levels", 1);
-    if (auto n = a["dt"]) m.is_dt = r.number(n, "input_sampling.dt", 0);
+    if (auto n = a["u_max"]) ps.baseline.u_max = r.number(n, "input_sampling.u_max", 0);
+    if (auto n = a["levels"]) ps.baseline.levels = r.integer(n, "input_sampling.levels", 1);
+    if (auto n = a["dt"]) ps.baseline.dt = r.number(n, "input_sampling.dt", 0);
+    try {
+      ps.baseline.validate();
+    } catch (const InvalidArgument& e) {
+      throw FormatError(source, "input_sampling", e.what());
+    }
   }
   if (auto n = root["lazy"]) {
     try {
-      m.lazy = n.as<bool>() ? 1 : 0;
+      ps.check = n.as<bool>() ? CheckMode::lazy : CheckMode::eager;
     } catch (const YAML::Exception&) {
       throw FormatError(source, "lazy", "expected true or false");
     }

@@ -6,9 +6,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "canopy/adaptive/adaptive_planner.hpp"
 #include "canopy/core/error.hpp"
-#include "canopy/search/lattice_planner.hpp"
 
 namespace canopy {
 
@@ -58,8 +56,6 @@ SimResult simulate(const World& world, Planner& planner, const SimConfig& cfg, c
   OccupancyGrid known(dim, truth.origin(), truth.resolution(), truth.size(), Cell::unknown);
   const RangeSensor sensor(cfg.sensor);
   ReplanLoop loop(planner, cfg.mission, *s0, *g0);
-  auto* adaptive = dynamic_cast<AdaptivePlanner*>(&planner);
-  auto* lattice = dynamic_cast<LatticePlanner*>(&planner);
   const int order = planner.dynamics().order;
   const double vref = std::isfinite(loop.brake_limits().vmax) ? loop.brake_limits().vmax : 10.0;
   const double dt_check = cfg.check_step / std::max(vref, 0.1);
@@ -113,22 +109,21 @@ SimResult simulate(const World& world, Planner& planner, const SimConfig& cfg, c
     const VecX pos = loop.state_at(t).pos();
     SimLogRow row;
     row.revealed = sensor.update(truth, known, pos);
-    if (adaptive) {
-      row.dispersion = adaptive->dispersion();
-      row.vertices = adaptive->vertices();
-      row.family = adaptive->family();
-      row.level = adaptive->level();
-    } else if (lattice) {
-      row.dispersion = lattice->graph().dispersion();
-      row.vertices = lattice->graph().num_vertices();
+    {
+      const PlannerTelemetry tel = planner.telemetry();  // the graph this replan searches
+      row.dispersion = tel.dispersion;
+      row.vertices = tel.vertices;
+      row.family = tel.family;
+      row.level = tel.level;
     }
     row.record = loop.replan(known);
     row.distance_to_goal = (pos - *g0).norm();
-    if (adaptive && adaptive->last_decision().trigger != AdaptiveTrigger::none && row.record.planned)
-      row.decision = fmt::format("{}: {}", to_string(adaptive->last_decision().trigger), adaptive->last_decision().reason);
+    if (row.record.planned) {
+      if (const auto sw = planner.telemetry().last_switch) row.decision = fmt::format("{}: {}", sw->trigger, sw->reason);
+    }
     const ReplanRecord& rec = row.record;
     ++r.replans;
-    if (rec.status == PlanStatus::budget_exhausted || rec.event == "late plan") ++r.timeouts;
+    if (rec.planned && is_timeout(rec.event, rec.status)) ++r.timeouts;
     if (rec.planned && rec.status != PlanStatus::solved) ++r.failures;
     if (!rec.committed) ++r.fallbacks;
     r.collision_checks += rec.collision_checks;
@@ -152,12 +147,10 @@ SimResult simulate(const World& world, Planner& planner, const SimConfig& cfg, c
   }
   (void)order;
   r.mean_speed = r.mission_time > 0 ? r.path_length / r.mission_time : 0;
-  if (adaptive) {
-    r.decisions = adaptive->controller().switches();
-    for (const auto& d : r.decisions) {
-      if (d.from_family != d.to_family) ++r.family_switches;
-      else ++r.dispersion_switches;
-    }
+  r.decisions = planner.switches();
+  for (const auto& d : r.decisions) {
+    if (d.changes_family()) ++r.family_switches;
+    else ++r.dispersion_switches;
   }
   return r;
 }
@@ -210,7 +203,7 @@ void write_log_csv(const SimResult& r, const std::string& path) {
     for (int a = 0; a < d; ++a) out << ',' << num(rec.local_goal.size() == d ? rec.local_goal[a] : 0.0);
     out << ',' << num(row.dispersion) << ',' << row.vertices << ',' << row.family << ',' << row.level << ','
         << (rec.planned ? to_string(rec.status) : "not_planned") << ',' << (rec.committed ? 1 : 0) << ','
-        << csv_quote(rec.event) << ',' << num(rec.planning_ms) << ',' << num(rec.wall_ms) << ',' << num(rec.budget_ms)
+        << csv_quote(rec.message.empty() ? std::string(to_string(rec.event)) : fmt::format("{}: {}", to_string(rec.event), rec.message)) << ',' << num(rec.planning_ms) << ',' << num(rec.wall_ms) << ',' << num(rec.budget_ms)
         << ',' << rec.collision_checks << ',' << rec.expansions << ',' << num(rec.vmax) << ',' << num(rec.amax) << ','
         << num(rec.period) << ',' << row.revealed << ',' << csv_quote(row.decision) << ',' << rec.online_bvps << ','
         << rec.generated << '\n';
@@ -256,7 +249,7 @@ std::string summary_json(const SimResult& r, int indent) {
   nlohmann::json dec = nlohmann::json::array();
   for (const auto& d : r.decisions) {
     dec.push_back({{"plan", d.plan_index},
-                   {"trigger", to_string(d.trigger)},
+                   {"trigger", d.trigger},
                    {"from", {d.from_family, d.from_level}},
                    {"to", {d.to_family, d.to_level}},
                    {"reason", d.reason}});

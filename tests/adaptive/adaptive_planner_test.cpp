@@ -59,7 +59,8 @@ Family fake_family(const std::string& name, double vmax, std::vector<std::pair<P
 PlanRequest request(std::uint64_t budget_checks) {
   PlanRequest r;
   r.start = State(2, 3);
-  r.budget.collision_checks = budget_checks;
+  r.budget = Budget::point_queries(budget_checks);
+  r.budget.work_model.ms_per_check = 0.01;
   return r;
 }
 
@@ -68,7 +69,6 @@ TEST(AdaptivePlanner, SortsMembersAndStartsInTheMiddle) {
   std::vector<AdaptivePlanner::Family> fams;
   fams.push_back(std::move(f.family));
   AdaptivePlannerOptions o;
-  o.ms_per_check = 0.01;
   AdaptivePlanner p(std::move(fams), o);
   EXPECT_EQ(p.level(), 1);
   EXPECT_DOUBLE_EQ(p.dispersion(), 9.0);
@@ -90,7 +90,6 @@ TEST(AdaptivePlanner, OverrunsAndFailuresTogetherSwitchToTheSlowerFamilyWithALon
   fams.push_back(std::move(slow.family));  // any order: sorted by vmax
   fams.push_back(std::move(fast.family));
   AdaptivePlannerOptions o;
-  o.ms_per_check = 0.01;
   o.start_level = 1;
   AdaptivePlanner p(std::move(fams), o);
   EXPECT_EQ(p.family_name(), "v5");

@@ -202,7 +202,7 @@ std::vector<Case> cases() {
       {"fly_lattice_dim", "fly " + f("world3d.yaml") + " --lattice " + lat + " -o " + f("fly"), 2,
        lat + ": dim: lattice is 2D but the world is 3D"},
       {"fly_vertices", "fly " + f("world2d.yaml") + " --planner lattice --lattice " + lat + " --vertices 99 -o " + f("fly"), 2,
-       "fly: --vertices 99: the lattice has 8 vertices"},
+       "vertices 99: the lattice " + lat + " has 8 vertices"},
       // bench
       {"bench_dispersion_3d", "bench dispersion-sweep -o " + f("bench") + " --lattice " + f("tiny3d.yaml"), 2,
        "dispersion-sweep needs a 2D lattice"},

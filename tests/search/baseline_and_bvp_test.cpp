@@ -169,7 +169,7 @@ TEST(InputSampling, RejectsBadOptionsAndHonoursBudgets) {
   r.start = State::at_rest(v2(-8, -8), 3);
   r.goal.position = v2(8, 8);
   r.goal.tolerance = 0.5;
-  r.budget.collision_checks = 10;
+  r.budget = Budget::point_queries(10);
   EXPECT_EQ(planner.plan(r).status, PlanStatus::budget_exhausted);
   r.budget = Budget{};
   std::atomic<bool> cancel{true};

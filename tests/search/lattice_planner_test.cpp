@@ -227,7 +227,7 @@ TEST(LatticePlanner, BudgetsAndCancellationStopTheSearch) {
   PlanRequest r = request(map, v2(-8, -8), v2(8, 8));
   ASSERT_TRUE(planner.plan(r).solved());
   PlanRequest b = r;
-  b.budget.collision_checks = 50;
+  b.budget = Budget::point_queries(50);
   PlanResult res = planner.plan(b);
   EXPECT_EQ(res.status, PlanStatus::budget_exhausted);
   EXPECT_LE(res.stats.collision_checks, 50u + 1000u);  // stops at the first check past the budget (one edge)

@@ -224,7 +224,7 @@ class Driver {
 
     // Budget: mostly work budgets (no wall clock: the run must be reproducible).
     static constexpr std::uint64_t kChecks[] = {0, 1, 10, 100, 1000, 10000, 100000, 1000000};
-    req.budget.collision_checks = kChecks[pick(8)];
+    req.budget = Budget::point_queries(kChecks[pick(8)]);
     if (pick(4) == 0) req.budget.expansions = static_cast<std::uint64_t>(pick(200));
 
     OccupancyGrid map3;
@@ -252,7 +252,7 @@ class Driver {
     ++t.status[who][to_string(r.status)];
     const std::string what = fmt::format("query {} ({}, start {}, goal {}, request {}, budget {}): {} '{}'", index,
                                          pname, start_name(sc), goal_name(gc), static_cast<int>(rc),
-                                         req.budget.collision_checks, to_string(r.status), r.message);
+                                         static_cast<std::uint64_t>(req.budget.work_units), to_string(r.status), r.message);
     auto fail = [&](const std::string& why) {
       ++t.violations;
       if (t.findings.size() < 20) t.findings.push_back(what + ": " + why);
@@ -282,7 +282,7 @@ class Driver {
     const double step = collision_step(res);
     const double t_max = use_lattice ? max_duration_ : std::max(baseline_->options().dt, baseline_->options().max_duration);
     const auto S = static_cast<std::uint64_t>(std::ceil(t_max * std::sqrt(2.0) * lim.vmax * 1.01 / step)) + 1;
-    const std::uint64_t B = req.budget.collision_checks;
+    const auto B = static_cast<std::uint64_t>(req.budget.work_units);
     const std::uint64_t base = std::max<std::uint64_t>(B, 3);
     const std::uint64_t used = r.stats.collision_checks;
     if (used > base + S) fail(fmt::format("{} point queries exceed the budget {} by more than one segment ({})", used, B, S));

@@ -6,7 +6,7 @@
 
 #include "canopy/adaptive/adaptive_planner.hpp"
 #include "canopy/map/generators.hpp"
-#include "canopy/sim/lattice_cache.hpp"
+#include "canopy/experiments/lattice_provider.hpp"
 #include "canopy/sim/simulator.hpp"
 
 namespace canopy {
@@ -38,7 +38,6 @@ TEST(ForestMissions, FiftySeededForestsNeverCollide) {
     cfg.max_time = 60;
     cfg.stuck_time = 15;
     AdaptivePlannerOptions ao;
-    ao.ms_per_check = cfg.mission.ms_per_check;
     AdaptivePlanner planner = AdaptivePlanner::from_lattices({{"test2d", &lat}}, ao);
     const SimResult r = simulate(w, planner, cfg);
     EXPECT_NE(r.outcome, MissionOutcome::collision) << "seed " << seed << ": " << r.message;

@@ -71,7 +71,6 @@ SimConfig config3d() {
 
 SimResult fly(const World& w, const SimConfig& cfg) {
   AdaptivePlannerOptions ao;
-  ao.ms_per_check = cfg.mission.ms_per_check;  // work timing: deterministic
   AdaptivePlanner planner = AdaptivePlanner::from_lattices({{"mission3d", &lattice3d()}}, ao);
   return simulate(w, planner, cfg);
 }

@@ -9,9 +9,9 @@ namespace {
 
 TEST(MissionFile, DefaultsAndFields) {
   const MissionFile d = parse_mission_file("", "m.yaml", "/base");
-  EXPECT_EQ(d.planner, "adaptive");
-  EXPECT_TRUE(d.lattices.empty());
-  EXPECT_EQ(d.lazy, -1);
+  EXPECT_EQ(d.planner.kind, PlannerKind::adaptive);
+  EXPECT_TRUE(d.planner.lattices.empty());
+  EXPECT_EQ(d.planner.check, CheckMode::planner_default);
   const MissionFile m = parse_mission_file(R"(planner: lattice
 lattices: [a.yaml, /abs/b.lattice]
 vertices: 50
@@ -26,18 +26,18 @@ adaptive: {window: 4, easy_margin: 0.2}
 lazy: true
 )",
                                            "m.yaml", "/base");
-  EXPECT_EQ(m.planner, "lattice");
-  ASSERT_EQ(m.lattices.size(), 2u);
-  EXPECT_EQ(m.lattices[0], "/base/a.yaml");
-  EXPECT_EQ(m.lattices[1], "/abs/b.lattice");
-  EXPECT_EQ(m.vertices, 50u);
+  EXPECT_EQ(m.planner.kind, PlannerKind::lattice);
+  ASSERT_EQ(m.planner.lattices.size(), 2u);
+  EXPECT_EQ(m.planner.lattices[0], "/base/a.yaml");
+  EXPECT_EQ(m.planner.lattices[1], "/abs/b.lattice");
+  EXPECT_EQ(m.planner.vertices, 50u);
   EXPECT_DOUBLE_EQ(m.sim.mission.replan_period, 0.5);
   EXPECT_EQ(m.sim.mission.timing, TimingMode::wall);
   EXPECT_DOUBLE_EQ(m.sim.mission.window_size[1], 12.0);
   EXPECT_EQ(m.sim.mission.global.algorithm, GridSearch::astar);
   EXPECT_DOUBLE_EQ(m.sim.sensor.range, 8.0);
-  EXPECT_EQ(m.adaptive.window, 4);
-  EXPECT_EQ(m.lazy, 1);
+  EXPECT_EQ(m.planner.adaptive.window, 4);
+  EXPECT_EQ(m.planner.check, CheckMode::lazy);
 }
 
 void expect_rejected(const std::string& yaml, const std::string& field) {

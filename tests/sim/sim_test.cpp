@@ -8,7 +8,7 @@
 #include "canopy/lattice/config.hpp"
 #include "canopy/map/generators.hpp"
 #include "canopy/search/lattice_planner.hpp"
-#include "canopy/sim/lattice_cache.hpp"
+#include "canopy/experiments/lattice_provider.hpp"
 #include "canopy/sim/simulator.hpp"
 
 namespace canopy {
@@ -87,7 +87,6 @@ TEST(Simulator, AdaptivePlannerFliesAForestDeterministically) {
   const World w = generate_forest(fc);
   SimConfig cfg = fast_config();
   AdaptivePlannerOptions ao;
-  ao.ms_per_check = cfg.mission.ms_per_check;
   auto run = [&] {
     AdaptivePlanner planner = AdaptivePlanner::from_lattices({{"test2d", &test_lattice()}}, ao);
     return simulate(w, planner, cfg);

@@ -6,10 +6,9 @@
 /// on the new graph from the request's start state, connected to that graph by online BVPs
 /// — no vertex index ever crosses from one graph to another.
 ///
-/// Planning time seen by the policy: the work units of the query (work_units() under the
-/// request's WorkCost) x ms_per_check when ms_per_check > 0 (deterministic), else the
-/// measured wall time. The budget it is compared with is the request's: its work budget x
-/// ms_per_check in that mode, else wall_ms.
+/// Planning time seen by the policy: with a work budget in the request, the query's work in
+/// milliseconds under the request's WorkModel (deterministic) against that budget; otherwise
+/// the measured wall time against the request's wall-clock budget.
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,7 +24,6 @@ namespace canopy {
 struct AdaptivePlannerOptions {
   AdaptiveParams params;
   LatticePlannerOptions lattice;  ///< options of every member's LatticePlanner
-  double ms_per_check = 0;        ///< > 0: work-derived planning time (see the file comment)
   int start_level = -1;           ///< level in family 0 to start at (-1: the middle member)
 };
 
@@ -55,6 +53,8 @@ class AdaptivePlanner final : public Planner {
 
   PlanResult plan(const PlanRequest& request) override;
   std::string name() const override { return "adaptive"; }
+  PlannerTelemetry telemetry() const override;
+  std::vector<PlannerSwitch> switches() const override;
   const Dynamics& dynamics() const override { return current().planner->dynamics(); }
   double rho() const override { return current().planner->rho(); }
 

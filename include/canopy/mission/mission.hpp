@@ -41,13 +41,8 @@ struct MissionConfig {
   double replan_period = 0.25;  ///< [s] at the fastest speed; also the planning latency
   double budget_ms = 100;       ///< planning budget per replan at the fastest speed (<= period)
   TimingMode timing = TimingMode::work;
-  double ms_per_check = 1e-4;   ///< work timing: stated cost of one collision point query [ms]
-  /// Work timing: the cost of an online BVP and of a generated search state, in collision
-  /// checks (work units = checks + bvps * checks_per_bvp + generated * checks_per_generated).
-  /// Defaults measured on the development machine (docs/results.md, "Work model").
-  double checks_per_bvp = 70;
-  double checks_per_generated = 6;
-  WorkCost work_cost() const { return WorkCost{1.0, checks_per_bvp, checks_per_generated}; }
+  /// Work timing: planning time = the query's work under this model (search/planner.hpp).
+  WorkModel work;
   double robot_radius = 0.3;    ///< [m]
   VecX window_size;             ///< local window per axis [m]; empty: 20 m on every axis
   double local_goal_margin = 1.5;     ///< local goal at least this far inside the window [m]
@@ -58,6 +53,22 @@ struct MissionConfig {
   /// Throws InvalidArgument naming the bad field.
   void validate(int dim) const;
 };
+
+/// What a replan cycle did with its plan.
+enum class ReplanEvent : std::uint8_t {
+  committed,          ///< the plan's first period was committed
+  no_plan,            ///< the planner found no plan (status says why)
+  over_budget,        ///< solved, but after its planning budget: a timeout, not used
+  late_plan,          ///< solved after the plan should have started (beyond the period): not used
+  unsafe_commit,      ///< the first period or its braking trajectory leaves known-free space
+  bad_start,          ///< the plan does not start at the planning start state (a defect)
+  brake_to_limits,    ///< the start is outside the current family's limits: braking, no plan asked
+};
+/// "plan", "no plan", "over budget", "late plan", "unsafe commit", "bad start", "brake to limits".
+const char* to_string(ReplanEvent e);
+/// The event is a timeout: the plan was not available within its budget (over budget, late,
+/// or the search stopped on its budget).
+bool is_timeout(ReplanEvent e, PlanStatus status);
 
 /// What happened in one replan cycle.
 struct ReplanRecord {
@@ -71,7 +82,8 @@ struct ReplanRecord {
   PlanStatus status = PlanStatus::invalid_request;
   bool planned = false;    ///< the planner was called (not braking to new limits)
   bool committed = false;  ///< the new plan was committed (else: braking trajectory)
-  std::string event;       ///< "plan", "no plan: <status>", "unsafe commit", "late plan", "brake to limits"
+  ReplanEvent event = ReplanEvent::no_plan;
+  std::string message;     ///< the planner's message when no plan was found
   double planning_ms = 0;  ///< planning time (wall or work-derived)
   double wall_ms = 0;      ///< measured wall time of plan()
   double budget_ms = 0;

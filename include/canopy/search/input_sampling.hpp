@@ -10,6 +10,7 @@
 /// 9 inputs in 2D), dt = 1 s — the choice of the flight stack built on Liu et al.'s library —
 /// with states de-duplicated at 0.1 m, 0.1 m/s and 0.1 m/s^2 (finer than the 1/3 m, 1 m/s and
 /// 2 m/s^2 spacing those inputs reach from a state at rest, so no reachable state is lost).
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -48,9 +49,28 @@ struct InputSamplingOptions {
   Dynamics dynamics() const;
 };
 
+/// The baseline's input grid, as every command and suite configures it (one place: plan, fly
+/// and bench build their baseline from it with baseline_options()).
+struct BaselineSpec {
+  int levels = 1;      ///< n: 2n+1 inputs per axis (1: the flight stack's 3 x 3 jerk inputs)
+  double u_max = 2.0;  ///< largest input per axis [m/s^3 or m/s^2], before the cap below
+  double dt = 1.0;     ///< primitive duration [s]
+  void validate() const;
+};
+
+/// The input-sampling baseline at dynamics `dyn` (jerk inputs for q = 3, acceleration for
+/// q = 2) and time weight `rho`, with the grid of `spec`. The largest input is capped so that
+/// one primitive from rest stays within amax (jerk: u_max <= amax / dt, and <= jmax;
+/// acceleration: u_max <= amax): above that every primitive but the zero input breaks the
+/// limit and the planner cannot leave a start at rest.
+InputSamplingOptions baseline_options(const Dynamics& dyn, double rho, const BaselineSpec& spec);
+
 class InputSamplingPlanner final : public Planner {
  public:
   explicit InputSamplingPlanner(InputSamplingOptions options);
+  ~InputSamplingPlanner() override;
+  InputSamplingPlanner(InputSamplingPlanner&&) noexcept;
+  InputSamplingPlanner& operator=(InputSamplingPlanner&&) noexcept;
 
   PlanResult plan(const PlanRequest& request) override;
   std::string name() const override { return "input-sampling"; }
@@ -60,31 +80,21 @@ class InputSamplingPlanner final : public Planner {
   const InputSamplingOptions& options() const { return opt_; }
   /// Number of inputs (2n+1)^d.
   std::size_t num_inputs() const { return inputs_.size(); }
-  const std::vector<VecX>& visited() const { return visited_; }
+  const std::vector<VecX>& visited() const;
+  /// The primitive of input u from s (duration dt); false when it breaks a limit. speed: a
+  /// bound on |p'| over it.
+  bool primitive(const State& s, const VecX& u, PolySegment& seg, double& speed) const;
+  SearchKey key_of(const State& s) const;
+  const std::vector<VecX>& inputs() const { return inputs_; }
+  const std::vector<double>& input_costs() const { return input_cost_; }
 
  private:
-  struct Node {
-    State state;
-    double g = kInf;
-    double h = 0;
-    std::uint32_t parent = KeyIndex::kNone;
-    std::uint32_t input = KeyIndex::kNone;  ///< index into inputs_, or kFinal for the exact final BVP
-    bool closed = false;
-  };
-  SearchKey key_of(const State& s) const;
-  /// The primitive of input u from s; false when it breaks a limit. speed: bound on |p'|.
-  bool primitive(const State& s, const VecX& u, PolySegment& seg, double& speed) const;
-
+  struct Impl;
   InputSamplingOptions opt_;
   Dynamics dyn_;
-  BvpSolver solver_;
   std::vector<VecX> inputs_;
   std::vector<double> input_cost_;
-
-  KeyIndex index_;
-  OpenList open_;
-  std::vector<Node> nodes_;
-  std::vector<VecX> visited_;
+  std::unique_ptr<Impl> impl_;  ///< BVP solver (shots) and the per-query workspace
 };
 
 }  // namespace canopy

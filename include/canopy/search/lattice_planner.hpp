@@ -42,56 +42,27 @@ class LatticePlanner final : public Planner {
  public:
   /// Throws InvalidArgument for a null or empty graph or bad options.
   explicit LatticePlanner(LatticeGraphPtr graph, LatticePlannerOptions options = {});
+  ~LatticePlanner() override;
+  LatticePlanner(LatticePlanner&&) noexcept;
+  LatticePlanner& operator=(LatticePlanner&&) noexcept;
 
   PlanResult plan(const PlanRequest& request) override;
   std::string name() const override { return "lattice"; }
   const Dynamics& dynamics() const override { return graph_->dynamics(); }
   double rho() const override { return graph_->params().rho; }
+  PlannerTelemetry telemetry() const override;
 
   const LatticeGraph& graph() const { return *graph_; }
   const LatticePlannerOptions& options() const { return opt_; }
   LatticePlannerOptions& options() { return opt_; }
   /// Positions of the states expanded by the last query (only with record_visited).
-  const std::vector<VecX>& visited() const { return visited_; }
+  const std::vector<VecX>& visited() const;
 
  private:
-  struct Node {
-    double g = kInf;
-    double h = 0;
-    std::uint32_t parent = KeyIndex::kNone;
-    std::uint32_t edge = KeyIndex::kNone;
-    std::uint32_t vertex = 0;  ///< kNone for the off-lattice start and the exact-goal node
-    std::array<int, 3> tile{0, 0, 0};
-    bool closed = false;
-  };
-  struct StartEdge {
-    std::uint32_t vertex = 0;
-    std::array<int, 3> tile{0, 0, 0};
-    double cost = kInf;
-    double speed = 0;
-    PolySegment segment;
-  };
-
-  State node_state(const Node& n) const;
-  SearchKey key_of(std::uint32_t vertex, const std::array<int, 3>& tile) const;
-  std::size_t connect_start(const State& start_rel, PlanStats& stats);
-
+  struct Impl;
   LatticeGraphPtr graph_;
   LatticePlannerOptions opt_;
-  BvpSolver solver_;
-  std::optional<CostBound> start_bound_;  ///< prunes the start's online BVPs (rigorous)
-  std::vector<float> edge_speed_;  ///< speed bound of each CSR edge's polynomial
-
-  // per-query workspace, reused
-  KeyIndex index_;
-  OpenList open_;
-  std::vector<Node> nodes_;
-  std::vector<StartEdge> start_edges_;
-  std::vector<std::pair<std::uint32_t, std::array<int, 3>>> start_candidates_;
-  PolySegment final_segment_;
-  double final_speed_ = 0;
-  std::vector<VecX> visited_;
-  VecX anchor_;
+  std::unique_ptr<Impl> impl_;  ///< solver, bounds, per-edge speed bounds and the per-query workspace
 };
 
 }  // namespace canopy

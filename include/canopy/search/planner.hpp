@@ -9,6 +9,7 @@
 #include <limits>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "canopy/core/state.hpp"
 #include "canopy/core/trajectory.hpp"
@@ -32,34 +33,49 @@ const char* to_string(PlanStatus s);
 
 /// The goal: a ball of radius `tolerance` around `position` (Euclidean), optionally also
 /// |v - velocity| <= velocity_tolerance (per axis), optionally ending exactly in
-/// `exact_final` through one more (collision-checked) BVP segment.
+/// `exact_final` through one more BVP segment (a "shot", collision-checked).
+///
+/// Shots are tried from every expanded state of the goal region and, when `shot_radius` > 0,
+/// from every expanded state within shot_radius of exact_final's position (the start
+/// included), at most `max_shots` per query, skipping those whose cost lower bound cannot beat
+/// the best goal found so far. With `unfinished_cost` set the final segment is preferred, not
+/// required: a goal-region state also ends the plan (in that state) at its cost so far plus
+/// unfinished_cost plus a lower bound of the missing segment's cost.
 struct GoalRegion {
   VecX position;
   double tolerance = 1.0;
   std::optional<double> velocity_tolerance;
   VecX velocity;  ///< target velocity for velocity_tolerance (zero when empty)
   std::optional<State> exact_final;
+  double shot_radius = 0;                 ///< [m]; 0: shots only from the goal region
+  std::uint32_t max_shots = 64;           ///< per query
+  std::optional<double> unfinished_cost;  ///< [cost units]; unset: the final segment is required
+};
+
+/// The deterministic work model: what a query's work costs, in collision-check equivalents
+/// ("work units"), and what one unit costs in milliseconds. The one source of these numbers:
+/// budgets, the mission's planning time and the adaptive policy all derive from it. The default
+/// weights are a least-squares fit of measured wall times (docs/results.md, "Work model").
+struct WorkModel {
+  double ms_per_check = 1e-4;       ///< stated cost of one collision point query [ms]
+  double checks_per_bvp = 70;       ///< an online BVP
+  double checks_per_generated = 6;  ///< a generated search state (also an input the limits reject)
+  double checks_per_bound = 1;      ///< a lower-bound test of a start candidate
+  /// Throws InvalidArgument naming the bad weight.
+  void validate() const;
 };
 
 /// Limits on one search. Whichever runs out first stops it with budget_exhausted.
-/// Weights of the deterministic work measure, in collision-check equivalents: a query's work
-/// is checks * per_check + online BVPs * per_online_bvp + generated states * per_generated.
-/// The default counts point queries only; a replanning loop that derives planning time from
-/// work should also weigh the online BVPs and the generated states (MissionConfig does), or
-/// a planner that spends its time elsewhere than in collision checks looks free.
-struct WorkCost {
-  double per_check = 1.0;
-  double per_online_bvp = 0.0;
-  double per_generated = 0.0;
-};
-
 struct Budget {
   double wall_ms = kInf;  ///< wall-clock deadline from the start of plan()
-  /// Deterministic work budget in collision-check equivalents (see WorkCost); with the
-  /// default weights, point queries.
-  std::uint64_t collision_checks = std::numeric_limits<std::uint64_t>::max();
+  /// Deterministic work budget in work units (collision-check equivalents under `work_model`).
+  double work_units = kInf;
   std::uint64_t expansions = std::numeric_limits<std::uint64_t>::max();
-  WorkCost work_cost;
+  WorkModel work_model;
+  /// A budget of `ms` milliseconds of work under `model`.
+  static Budget work_ms(double ms, const WorkModel& model = {});
+  /// A budget of `n` collision point queries: the work model's other weights are zero.
+  static Budget point_queries(std::uint64_t n);
 };
 
 struct PlanRequest {
@@ -77,16 +93,20 @@ struct PlanStats {
   std::uint64_t expansions = 0;        ///< states popped and expanded
   std::uint64_t generated = 0;         ///< successor states generated
   std::uint64_t collision_checks = 0;  ///< point queries against the map
-  std::uint64_t online_bvps = 0;       ///< BVPs solved during the query
+  std::uint64_t online_bvps = 0;       ///< BVPs solved during the query (start connections, shots)
+  std::uint64_t bound_tests = 0;       ///< lower-bound tests of start candidates
+  std::uint64_t shots = 0;             ///< final-segment BVPs tried
   double time_ms = 0;                  ///< wall-clock time of plan()
   std::size_t peak_workspace = 0;      ///< largest number of states held (open + closed)
 };
 
-/// The work of a query under the weights `w` (collision-check equivalents).
-inline double work_units(const PlanStats& s, const WorkCost& w) {
-  return static_cast<double>(s.collision_checks) * w.per_check + static_cast<double>(s.online_bvps) * w.per_online_bvp +
-         static_cast<double>(s.generated) * w.per_generated;
+/// The work of a query in work units under `m`.
+inline double work_units(const PlanStats& s, const WorkModel& m) {
+  return static_cast<double>(s.collision_checks) + static_cast<double>(s.online_bvps) * m.checks_per_bvp +
+         static_cast<double>(s.generated) * m.checks_per_generated + static_cast<double>(s.bound_tests) * m.checks_per_bound;
 }
+/// The work of a query in milliseconds under `m`.
+inline double work_ms(const PlanStats& s, const WorkModel& m) { return work_units(s, m) * m.ms_per_check; }
 
 struct PlanResult {
   PlanStatus status = PlanStatus::invalid_request;
@@ -98,6 +118,25 @@ struct PlanResult {
   bool solved() const { return status == PlanStatus::solved; }
 };
 
+/// A change of the graph a planner searches (adaptive planners), for logs.
+struct PlannerSwitch {
+  std::uint64_t plan_index = 0;  ///< the query after which it was decided
+  std::string trigger;           ///< e.g. "overrun", "failure", "easy", "slower_family", "faster_family"
+  std::string reason;            ///< for people
+  int from_family = 0, from_level = 0, to_family = 0, to_level = 0;
+  bool changes_family() const { return from_family != to_family; }
+};
+
+/// What a planner reports about the graph its next query searches and the decision taken
+/// after its last query; planners without a graph leave the defaults.
+struct PlannerTelemetry {
+  double dispersion = std::numeric_limits<double>::quiet_NaN();  ///< of the graph (cost units)
+  std::size_t vertices = 0;
+  int family = 0, level = 0;
+  std::string family_name;
+  std::optional<PlannerSwitch> last_switch;  ///< decided after the last query, if any
+};
+
 class Planner {
  public:
   virtual ~Planner() = default;
@@ -107,6 +146,10 @@ class Planner {
   virtual const Dynamics& dynamics() const = 0;
   /// Time weight of the plans' cost.
   virtual double rho() const = 0;
+  /// The graph the next query searches and the last decision (see PlannerTelemetry).
+  virtual PlannerTelemetry telemetry() const { return {}; }
+  /// Every graph switch so far, in order (adaptive planners).
+  virtual std::vector<PlannerSwitch> switches() const { return {}; }
 };
 
 }  // namespace canopy

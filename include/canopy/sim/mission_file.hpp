@@ -10,9 +10,10 @@
 ///   replan_period: 0.25          # s
 ///   budget_ms: 100
 ///   timing: work                 # work | wall
-///   ms_per_check: 1.0e-4
+///   ms_per_check: 1.0e-4         # work model (search/planner.hpp WorkModel): one point query [ms]
 ///   checks_per_bvp: 70           # work timing: an online BVP costs this many checks
 ///   checks_per_generated: 6      # work timing: a generated search state costs this many
+///   checks_per_bound: 1          # work timing: a lower-bound test of a start candidate
 ///   robot_radius: 0.25
 ///   window_size: [20, 20]
 ///   local_goal_margin: 1.5
@@ -25,7 +26,7 @@
 ///   stuck_time: 20
 ///   adaptive: {window: 3, overrun_count: 2, failure_count: 2, easy_margin: 0.3, easy_block: 12,
 ///              memory: 12, speedup_streak: 10}
-///   input_sampling: {u_max: 2, levels: 1, dt: 1.0}
+///   input_sampling: {u_max: 2, levels: 1, dt: 1.0}   # the baseline (u_max capped at amax / dt)
 ///   lazy: true                   # lazy collision checking in the lattice planners (default: theirs)
 ///
 /// Every key is optional (defaults as above); unknown keys are rejected.
@@ -33,20 +34,35 @@
 #include <vector>
 
 #include "canopy/adaptive/policy.hpp"
+#include "canopy/search/input_sampling.hpp"
 #include "canopy/sim/simulator.hpp"
 
 namespace canopy {
 
-struct MissionFile {
-  std::string planner = "adaptive";
-  std::vector<std::string> lattices;  ///< resolved paths
-  std::size_t vertices = 0;
-  SimConfig sim;
+enum class PlannerKind : std::uint8_t { adaptive, lattice, input_sampling };
+/// "adaptive" | "lattice" | "input-sampling".
+const char* to_string(PlannerKind k);
+/// Throws InvalidArgument for anything but the three names.
+PlannerKind parse_planner_kind(const std::string& s);
+
+/// Collision checking of the lattice planners: their default (eager), or forced.
+enum class CheckMode : std::uint8_t { planner_default, eager, lazy };
+
+/// Which planner flies and how it is built (canopy::make_planner in experiments/factory.hpp
+/// turns it into a planner; the CLI, the Python module and the ROS node all go through it).
+struct PlannerSpec {
+  PlannerKind kind = PlannerKind::adaptive;
+  std::vector<std::string> lattices;  ///< resolved paths: build configs or lattice files, one family each
+  std::size_t vertices = 0;           ///< lattice planner: member size (0: the lattice's default member)
   AdaptiveParams adaptive;
-  double is_u_max = 2.0;
-  int is_levels = 1;
-  double is_dt = 1.0;
-  int lazy = -1;  ///< -1: the lattice planner's default; 0 eager; 1 lazy
+  BaselineSpec baseline;              ///< the input-sampling planner (limits and rho from the first lattice)
+  CheckMode check = CheckMode::planner_default;
+};
+
+struct MissionFile {
+  PlannerSpec planner;
+  SimConfig sim;
+  std::string description;
   std::string source;
 };
 

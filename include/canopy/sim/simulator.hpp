@@ -44,7 +44,7 @@ struct SimLogRow {
   double dispersion = std::numeric_limits<double>::quiet_NaN();    ///< of the graph used (NaN for non-lattice planners)
   std::size_t vertices = 0;
   int family = 0, level = 0;
-  std::string decision;         ///< the adaptive decision after this plan ("" when none)
+  std::string decision;         ///< the planner's decision after this plan ("trigger: reason", "" when none)
   std::uint64_t revealed = 0;   ///< cells revealed by the sensor this cycle
 };
 
@@ -66,7 +66,7 @@ struct SimResult {
   double planning_ms_total = 0;
   std::vector<SimLogRow> log;
   std::vector<TrajectorySample> trajectory;  ///< flown, every trajectory_dt
-  std::vector<AdaptiveDecision> decisions;   ///< adaptive switches, in order
+  std::vector<PlannerSwitch> decisions;      ///< graph switches of the planner, in order
   VecX start, goal;
   std::string planner;
 };

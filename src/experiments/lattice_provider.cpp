@@ -1,5 +1,6 @@
-#include "canopy/sim/lattice_cache.hpp"
+#include "canopy/experiments/lattice_provider.hpp"
 
+#include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
@@ -56,7 +57,8 @@ std::string cached_lattice_path(const std::string& config_path, const std::strin
       .string();
 }
 
-Lattice load_or_build_lattice(const std::string& config_path, const std::string& cache_dir, bool* built) {
+Lattice load_or_build_lattice(const std::string& config_path, const std::string& cache_dir, bool* built,
+                              const BuildProgress& progress) {
   const std::string path = cached_lattice_path(config_path, cache_dir);
   if (built) *built = false;
   if (fs::exists(path)) {
@@ -66,8 +68,11 @@ Lattice load_or_build_lattice(const std::string& config_path, const std::string&
       // A corrupt cache entry is rebuilt below.
     }
   }
-  const BuildConfig cfg = read_build_config(config_path);
-  Lattice lat = build_lattice(cfg);
+  BuildConfig cfg = read_build_config(config_path);
+#ifdef CANOPY_VERSION
+  cfg.params.software_version = CANOPY_VERSION;
+#endif
+  Lattice lat = build_lattice(cfg, progress);
   if (built) *built = true;
   std::error_code ec;
   fs::create_directories(cache_dir, ec);
@@ -79,6 +84,44 @@ Lattice load_or_build_lattice(const std::string& config_path, const std::string&
   } catch (const Error&) {
     fs::remove(tmp, ec);  // an unwritable cache only costs a rebuild next time
   }
+  return lat;
+}
+
+LatticeProvider::LatticeProvider(std::string cache_dir, std::function<void(const LatticeNotice&)> notice,
+                                 BuildProgress progress)
+    : cache_dir_(cache_dir.empty() ? default_lattice_cache_dir() : std::move(cache_dir)),
+      notice_(std::move(notice)),
+      progress_(std::move(progress)) {}
+
+std::shared_ptr<const Lattice> LatticeProvider::get(const std::string& path) {
+  std::lock_guard lock(mu_);
+  const std::string key = fs::path(path).lexically_normal().string();
+  if (auto it = loaded_.find(key); it != loaded_.end()) return it->second;
+  if (!fs::exists(path)) throw FormatError(path, "", "no such lattice file or build config");
+  const auto ext = fs::path(path).extension().string();
+  LatticeNotice n;
+  n.path = path;
+  std::shared_ptr<Lattice> lat;
+  if (ext == ".yaml" || ext == ".yml") {
+    n.cache_path = cached_lattice_path(path, cache_dir_);
+    if (!fs::exists(n.cache_path) && notice_) {
+      LatticeNotice b = n;
+      b.kind = LatticeNotice::Kind::building;
+      notice_(b);
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    bool built = false;
+    lat = std::make_shared<Lattice>(load_or_build_lattice(path, cache_dir_, &built, progress_));
+    n.kind = built ? LatticeNotice::Kind::built : LatticeNotice::Kind::loaded;
+    n.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  } else {
+    lat = std::make_shared<Lattice>(read_lattice(path));
+  }
+  if (!lat->unsearchable_reason.empty()) throw FormatError(path, "", "cannot be searched: " + lat->unsearchable_reason);
+  n.vertices = lat->vertices.size();
+  n.edges = lat->edges.size();
+  if (notice_) notice_(n);
+  loaded_.emplace(key, lat);
   return lat;
 }
 
