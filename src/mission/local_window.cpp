@@ -83,6 +83,8 @@ LocalGoal local_goal(const std::vector<VecX>& global_path, const VecX& mission_g
     }
     target = a + std::clamp(t_max, 0.0, 1.0) * (b - a);
     out.mission_goal = false;
+    const double len = (b - a).norm();
+    out.tangent = len > 0 ? VecX((b - a) / len) : VecX::Zero(d);
     break;
   }
   if (out.mission_goal) {
@@ -91,6 +93,7 @@ LocalGoal local_goal(const std::vector<VecX>& global_path, const VecX& mission_g
     target = target.cwiseMax(map.origin()).cwiseMin(map.upper());
   }
   out.position = target;
+  if (out.tangent.size() != d) out.tangent = VecX::Zero(d);
   // Move to the nearest free cell when blocked.
   CellIndex c = map.cell_of(target);
   for (int a = 0; a < 3; ++a) c[a] = std::clamp(c[a], 0, map.size()[a] - 1);

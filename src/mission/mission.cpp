@@ -36,6 +36,14 @@ bool is_timeout(ReplanEvent e, PlanStatus status) {
          (e == ReplanEvent::no_plan && status == PlanStatus::budget_exhausted);
 }
 
+const char* to_string(LocalObjective o) { return o == LocalObjective::ball ? "ball" : "target"; }
+
+LocalObjective parse_local_objective(const std::string& s) {
+  if (s == "ball") return LocalObjective::ball;
+  if (s == "target") return LocalObjective::target;
+  throw InvalidArgument(fmt::format("local objective '{}': expected ball or target", s));
+}
+
 void MissionConfig::validate(int dim) const {
   auto positive = [](double v, const char* name) {
     if (!(v > 0) || !std::isfinite(v)) throw InvalidArgument(fmt::format("mission: {} must be positive", name));
@@ -49,6 +57,11 @@ void MissionConfig::validate(int dim) const {
   }
   positive(local_goal_tolerance, "local_goal_tolerance");
   positive(goal_tolerance, "goal_tolerance");
+  if (!(cruise_fraction > 0 && cruise_fraction <= 1)) throw InvalidArgument("mission: cruise_fraction must be in (0, 1]");
+  if (!(shot_radius >= 0) || !std::isfinite(shot_radius)) throw InvalidArgument("mission: shot_radius must be >= 0");
+  if (!(unfinished_penalty >= 0) || !std::isfinite(unfinished_penalty))
+    throw InvalidArgument("mission: unfinished_penalty must be >= 0");
+  if (!(stop_speed > 0) || !std::isfinite(stop_speed)) throw InvalidArgument("mission: stop_speed must be positive");
   if (!(robot_radius >= 0) || !std::isfinite(robot_radius)) throw InvalidArgument("mission: robot_radius must be >= 0");
   if (!(local_goal_margin >= 0)) throw InvalidArgument("mission: local_goal_margin must be >= 0");
   if (budget_ms > replan_period * 1000 + 1e-9)
@@ -99,6 +112,35 @@ void ReplanLoop::commit(const Trajectory& piece, const Trajectory& tail) {
     if (s.duration() > 0) past_.append(s);
   tail_ = tail;
 }
+
+namespace {
+
+/// The fastest speed along unit direction `u` under per-axis bound `bound`.
+double box_speed(const VecX& u, double bound) {
+  double m = 0;
+  for (int i = 0; i < u.size(); ++i) m = std::max(m, std::abs(u[i]));
+  return m > 0 ? bound / m : 0.0;
+}
+
+/// The largest speed <= v_max along `u` at `p` (zero acceleration) whose braking trajectory
+/// is free on `safe` (bisection; 0 when even a slow pass is not).
+double pass_speed(const OccupancyGrid& safe, const VecX& p, const VecX& u, double v_max, const Limits& brake,
+                  int order, double step) {
+  auto ok = [&](double v) {
+    State s = State::at_rest(p, order);
+    for (int i = 0; i < p.size(); ++i) s(1, i) = v * u[i];
+    return trajectory_free(safe, braking_trajectory(s, brake), step);
+  };
+  if (ok(v_max)) return v_max;
+  double lo = 0, hi = v_max;
+  for (int it = 0; it < 10; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (ok(mid) ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+}  // namespace
 
 ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   if (known.dim() != dim_) throw InvalidArgument("mission: known map of the wrong dimension");
@@ -161,10 +203,26 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     req.start = start;
     req.goal.position = rec.local_goal;
     req.goal.tolerance = cfg_.local_goal_tolerance;
-    // The mission goal is a ball (success = within goal_tolerance): plan into that ball,
-    // with no exact final state — demanding an exact rest state at the goal makes the search
-    // fail whenever no BVP from the ball to that state is free.
+    // The mission goal is a ball (success = within goal_tolerance): plan into that ball.
     if (rec.local_goal_is_mission_goal) req.goal.tolerance = cfg_.goal_tolerance;
+    if (cfg_.objective == LocalObjective::target) {
+      // The target: at a local goal, cruise along the global path; at the mission goal, rest
+      // (stop_at_goal) or pass through at a speed the known-free space beyond can brake from.
+      VecX u = lg.tangent.size() == dim_ ? lg.tangent : VecX::Zero(dim_);
+      if (rec.local_goal_is_mission_goal || !(u.norm() > 0)) {
+        const VecX d = rec.local_goal - start_pos;
+        u = d.norm() > 1e-9 ? VecX(d / d.norm()) : VecX::Zero(dim_);
+      }
+      double speed = cfg_.cruise_fraction * box_speed(u, dyn.limits.vmax);
+      if (rec.local_goal_is_mission_goal)
+        speed = cfg_.stop_at_goal ? 0.0 : pass_speed(safe, rec.local_goal, u, speed, brake_, order_, step);
+      State target = State::at_rest(rec.local_goal, order_);
+      for (int i = 0; i < dim_; ++i) target(1, i) = speed * u[i];
+      rec.target_velocity = target.vel();
+      req.goal.exact_final = target;
+      req.goal.shot_radius = cfg_.shot_radius;
+      req.goal.unfinished_cost = cfg_.unfinished_penalty * planner_.rho();
+    }
     if (cfg_.timing == TimingMode::work) {
       req.budget = Budget::work_ms(rec.budget_ms, cfg_.work);
     } else {

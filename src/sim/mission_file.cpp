@@ -90,7 +90,8 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
                {"planner", "lattices", "vertices", "replan_period", "budget_ms", "timing", "ms_per_check", "checks_per_bvp", "checks_per_generated", "checks_per_bound",
                 "robot_radius", "window_size", "local_goal_margin", "local_goal_tolerance", "goal_tolerance", "global",
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
-                "input_sampling", "lazy", "description"});
+                "input_sampling", "lazy", "description", "objective", "cruise_fraction", "shot_radius",
+                "unfinished_penalty", "stop_at_goal", "stop_speed"});
   MissionConfig& mc = m.sim.mission;
   PlannerSpec& ps = m.planner;
   if (auto n = root["planner"]) {
@@ -131,6 +132,27 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   if (auto n = root["local_goal_margin"]) mc.local_goal_margin = r.number(n, "local_goal_margin", 0, false);
   if (auto n = root["local_goal_tolerance"]) mc.local_goal_tolerance = r.number(n, "local_goal_tolerance", 0);
   if (auto n = root["goal_tolerance"]) mc.goal_tolerance = r.number(n, "goal_tolerance", 0);
+  if (auto n = root["objective"]) {
+    try {
+      mc.objective = parse_local_objective(r.text(n, "objective"));
+    } catch (const InvalidArgument&) {
+      throw FormatError(source, "objective", "expected ball or target");
+    }
+  }
+  if (auto n = root["cruise_fraction"]) {
+    mc.cruise_fraction = r.number(n, "cruise_fraction", 0);
+    if (mc.cruise_fraction > 1) throw FormatError(source, "cruise_fraction", "must be in (0, 1]");
+  }
+  if (auto n = root["shot_radius"]) mc.shot_radius = r.number(n, "shot_radius", 0, false);
+  if (auto n = root["unfinished_penalty"]) mc.unfinished_penalty = r.number(n, "unfinished_penalty", 0, false);
+  if (auto n = root["stop_at_goal"]) {
+    try {
+      mc.stop_at_goal = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw FormatError(source, "stop_at_goal", "expected true or false");
+    }
+  }
+  if (auto n = root["stop_speed"]) mc.stop_speed = r.number(n, "stop_speed", 0);
   if (auto g = root["global"]) {
     r.check_keys(g, "global", {"resolution", "algorithm", "replan_period"});
     if (auto n = g["resolution"]) mc.global.resolution = r.number(n, "global.resolution", 0);

@@ -88,7 +88,7 @@ SimResult simulate(const World& world, Planner& planner, const SimConfig& cfg, c
         return true;
       }
       const double dist = (p - *g0).norm();
-      if (dist <= cfg.mission.goal_tolerance) {
+      if (dist <= cfg.mission.goal_tolerance && (!cfg.mission.stop_at_goal || speed <= cfg.mission.stop_speed)) {
         r.outcome = MissionOutcome::success;
         r.mission_time = t;
         r.message = fmt::format("reached the goal at t = {:.3f} s", t);

@@ -19,6 +19,7 @@ struct LocalGoal {
   VecX position;
   bool mission_goal = false;  ///< the mission goal itself lies inside the window
   bool moved = false;         ///< the point was blocked and moved to the nearest free cell
+  VecX tangent;               ///< unit direction of the path where it leaves the window (zero at the mission goal)
 };
 
 /// The local goal: where the global path (waypoints from the robot to the mission goal)

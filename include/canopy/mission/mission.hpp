@@ -37,6 +37,15 @@ const char* to_string(TimingMode m);
 /// "work" | "wall"; throws InvalidArgument otherwise.
 TimingMode parse_timing_mode(const std::string& s);
 
+/// The goal of a local plan: `ball` = any state within local_goal_tolerance of the local goal
+/// (the first version); `target` = a target state there (cruise velocity along the global
+/// path, or the arrival state at the mission goal) reached by a final-segment shot, with the
+/// ball as a penalised fallback.
+enum class LocalObjective : std::uint8_t { ball, target };
+const char* to_string(LocalObjective o);
+/// "ball" | "target"; throws InvalidArgument otherwise.
+LocalObjective parse_local_objective(const std::string& s);
+
 struct MissionConfig {
   double replan_period = 0.25;  ///< [s] at the fastest speed; also the planning latency
   double budget_ms = 100;       ///< planning budget per replan at the fastest speed (<= period)
@@ -48,6 +57,20 @@ struct MissionConfig {
   double local_goal_margin = 1.5;     ///< local goal at least this far inside the window [m]
   double local_goal_tolerance = 1.0;  ///< goal ball radius of local plans [m]
   double goal_tolerance = 1.0;        ///< mission success radius [m]
+  /// What a local plan is asked to reach (docs/architecture.md, "Local objective").
+  LocalObjective objective = LocalObjective::target;
+  /// Target objective: the cruise speed at the local goal, as a fraction of the fastest speed
+  /// the planner's per-axis limits allow along the global path there.
+  double cruise_fraction = 1.0;
+  /// Target objective: final-segment shots are tried from states within this of the target [m].
+  double shot_radius = 10.0;
+  /// Target objective: a plan may also end in the goal ball without reaching the target, at
+  /// this many seconds of the planner's time weight (rho x s) plus the missing segment's cost.
+  double unfinished_penalty = 1.0;
+  /// The robot must come to rest in the goal ball (success needs |v| <= stop_speed there);
+  /// otherwise it may pass through it at a speed whose braking trajectory stays known-free.
+  bool stop_at_goal = false;
+  double stop_speed = 0.1;  ///< [m/s]
   GlobalPlannerOptions global;
   CollisionOptions collision;
   /// Throws InvalidArgument naming the bad field.
@@ -79,6 +102,7 @@ struct ReplanRecord {
   State start;             ///< planning start state (at t_c)
   VecX local_goal;
   bool local_goal_is_mission_goal = false;
+  VecX target_velocity;    ///< of the target state (target objective; empty otherwise)
   PlanStatus status = PlanStatus::invalid_request;
   bool planned = false;    ///< the planner was called (not braking to new limits)
   bool committed = false;  ///< the new plan was committed (else: braking trajectory)

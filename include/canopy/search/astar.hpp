@@ -133,37 +133,50 @@ class AStarCore {
     const bool has_final = goal.exact_final.has_value();
     auto offer_goals = [&](std::uint32_t ni, const State& s, bool in_region) -> bool {
       const double g = nodes_[ni].g;
-      const State* fin = has_final ? &*goal.exact_final : nullptr;
-      if (in_region && goal.unfinished_cost) {
-        const double c = *goal.unfinished_cost + solver.lower_bound(s, *fin);
-        if (g + c < best_goal_) {
-          best_goal_ = g + c;
-          auto always = [] { return true; };
-          if (!offer_from(ni, goal_key, nodes_[ni].payload, kStopEdge, c, always, true, false)) return false;
-        }
-      }
-      if (shots_tried_ >= goal.max_shots) return true;
-      const bool near = in_region || (goal.shot_radius > 0 && (VecX(s.pos()) - VecX(fin->pos())).norm() <= goal.shot_radius);
-      if (!near) return true;
-      if (g + solver.lower_bound(s, *fin) >= best_goal_) return true;
+      const State& fin = *goal.exact_final;
+      const bool soft = in_region && goal.unfinished_cost.has_value();
+      // The missing segment's cost for a soft end: the shot's BVP cost when it was solved
+      // (feasible but blocked), else its lower bound.
+      double missing = solver.lower_bound(s, fin);
+      auto offer_soft = [&]() -> bool {
+        if (!soft) return true;
+        const double c = *goal.unfinished_cost + missing;
+        if (!(g + c < best_goal_)) return true;
+        best_goal_ = g + c;
+        auto always = [] { return true; };
+        return offer_from(ni, goal_key, nodes_[ni].payload, kStopEdge, c, always, true, false);
+      };
+      const bool near =
+          in_region || (goal.shot_radius > 0 && (VecX(s.pos()) - VecX(fin.pos())).norm() <= goal.shot_radius);
+      if (!near || shots_tried_ >= goal.max_shots || g + missing >= best_goal_) return offer_soft();
       ++st.bound_tests;
-      if (std::isfinite(best_goal_) && bound_->at_least(s, *fin, (best_goal_ - g) * (1 + 1e-9) + 1e-12)) return true;
+      if (std::isfinite(best_goal_) && bound_->at_least(s, fin, (best_goal_ - g) * (1 + 1e-9) + 1e-12))
+        return offer_soft();
       ++shots_tried_;
       ++st.shots;
       ++st.online_bvps;
       PolySegment seg;
-      const BvpResult br = solver.solve(s, *fin, seg);
+      const BvpResult br = solver.solve(s, fin, seg);
       if (term.work_exhausted(st)) return false;
-      if (!br.ok() || g + br.cost >= best_goal_) return true;
+      if (!br.ok()) return offer_soft();
+      missing = br.cost;
+      if (g + br.cost >= best_goal_) return offer_soft();
       const std::uint32_t id = kShotBit | static_cast<std::uint32_t>(shots_.size());
       const double speed = speed_bound(seg) * (1 + 1e-6) + 1e-9;
       shots_.push_back(seg);
       const VecX zero = VecX::Zero(s.dim());
-      auto check = [&] { return checker.segment_free(map, shots_.back(), zero, speed, st.collision_checks); };
-      const std::size_t before = open_.size();
+      bool blocked = false;
+      auto check = [&] {
+        const bool free = checker.segment_free(map, shots_.back(), zero, speed, st.collision_checks);
+        blocked = !free;
+        return free;
+      };
       if (!offer_from(ni, goal_key, nodes_[ni].payload, id, br.cost, check, true, false)) return false;
-      if (open_.size() > before) best_goal_ = g + br.cost;
-      return true;
+      if (!blocked) {
+        best_goal_ = std::min(best_goal_, g + br.cost);
+        return true;
+      }
+      return offer_soft();
     };
 
     {
