@@ -27,12 +27,14 @@ find_package(TBB REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
+# Used only inside the map module (PNG images of map_server maps).
+find_package(PNG REQUIRED)
 
 # Modules, bottom to top: each links only the modules below it (docs/architecture.md).
 canopy_module(core     DEPS Eigen3::Eigen fmt::fmt)
 canopy_module(bvp      DEPS canopy::core)
 canopy_module(lattice  DEPS canopy::bvp TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)
-canopy_module(map      DEPS canopy::core yaml-cpp)
+canopy_module(map      DEPS canopy::core yaml-cpp PRIVATE_DEPS PNG::PNG)
 canopy_module(search   DEPS canopy::lattice canopy::map TBB::tbb)
 canopy_module(adaptive DEPS canopy::search)
 canopy_module(mission  DEPS canopy::adaptive)

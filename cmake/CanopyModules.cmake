@@ -1,5 +1,7 @@
-# canopy_module(NAME DEPS ...) defines the library canopy_NAME (alias canopy::NAME) from
-# src/NAME/*.cpp with public headers in include/canopy/NAME/. A module without sources yet is
+# canopy_module(NAME DEPS ... [PRIVATE_DEPS ...]) defines the library canopy_NAME (alias
+# canopy::NAME) from src/NAME/*.cpp with public headers in include/canopy/NAME/. DEPS are public
+# (the module's headers use them); PRIVATE_DEPS only its sources (still named in the exported
+# link interface of the static library, so canopyConfig.cmake must find them too). A module without sources yet is
 # an INTERFACE library so the layering exists before the code does.
 set(CANOPY_MODULE_TARGETS "")
 set(CANOPY_EXPORTED_TARGETS "")
@@ -35,7 +37,7 @@ if(CANOPY_BUILD_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 function(canopy_module name)
-  cmake_parse_arguments(M "" "" "DEPS" ${ARGN})
+  cmake_parse_arguments(M "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
   file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${name}/*.cpp)
   set(target canopy_${name})
   if(sources)
@@ -44,7 +46,7 @@ function(canopy_module name)
       $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
       PRIVATE ${PROJECT_SOURCE_DIR}/src)
-    target_link_libraries(${target} PUBLIC ${M_DEPS})
+    target_link_libraries(${target} PUBLIC ${M_DEPS} PRIVATE ${M_PRIVATE_DEPS})
     target_compile_features(${target} PUBLIC cxx_std_20)
     set_target_properties(${target} PROPERTIES POSITION_INDEPENDENT_CODE ON)
     if(CANOPY_BUILD_FUZZERS AND NOT name IN_LIST CANOPY_FUZZ_NO_COVERAGE)

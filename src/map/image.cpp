@@ -1,4 +1,4 @@
-// Greyscale images for ROS map_server maps: PGM (P2 / P5, 8 or 16 bit) and PNG (png.cpp).
+// Greyscale images for ROS map_server maps: PGM (P2 / P5, 8 or 16 bit) and PNG (png_decode.cpp).
 #include <algorithm>
 #include <cctype>
 #include <fmt/format.h>

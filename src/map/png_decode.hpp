@@ -1,5 +1,5 @@
 #pragma once
-// A small PNG decoder (own DEFLATE inflater; no zlib needed) for map_server images.
+// PNG decoding for map_server images, with libpng.
 #include <string>
 
 #include "canopy/map/io.hpp"

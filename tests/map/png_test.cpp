@@ -1,6 +1,6 @@
-// PNG decoding (own DEFLATE): every colour type, bit depths, the three block types, all
-// scanline filters and Adam7, against the formulas the test images were made from (with
-// Python's zlib, independent of canopy's inflater); corrupt files are rejected.
+// PNG decoding through read_image (libpng): every colour type, bit depths, the three DEFLATE
+// block types, all scanline filters and Adam7, against the formulas the test images were made
+// from (with Python's zlib); corrupt files are rejected with a FormatError naming the file.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -107,8 +107,11 @@ TEST(Png, RejectsCorruption) {
   };
   rejects(good.substr(0, good.size() / 2), "truncated");
   std::string flipped = good;
-  flipped[good.size() / 2] ^= 0x10;  // inside IDAT: the chunk CRC catches it
-  rejects(flipped, "CRC mismatch");
+  flipped[good.size() / 2] ^= 0x10;  // inside IDAT: libpng finds the damaged data before the chunk's CRC
+  rejects(flipped, "unreadable PNG");
+  std::string crc = good;
+  crc[29] ^= 0x01;  // the stored CRC of IHDR (bytes 29..32)
+  rejects(crc, "CRC error");
   rejects(good.substr(0, 33), "truncated");
   // A flipped byte on every position must never crash or be accepted silently as the same image.
   for (std::size_t i = 8; i < good.size(); i += 3) {
