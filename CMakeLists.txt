@@ -27,14 +27,17 @@ find_package(TBB REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(fmt REQUIRED)
-# Used only inside the map module (PNG images of map_server maps).
+# Used only inside the map module (PNG images; bz2 / lz4 chunks of ROS bags).
 find_package(PNG REQUIRED)
+find_package(BZip2 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 
 # Modules, bottom to top: each links only the modules below it (docs/architecture.md).
 canopy_module(core     DEPS Eigen3::Eigen fmt::fmt)
 canopy_module(bvp      DEPS canopy::core)
 canopy_module(lattice  DEPS canopy::bvp TBB::tbb yaml-cpp nlohmann_json::nlohmann_json)
-canopy_module(map      DEPS canopy::core yaml-cpp PRIVATE_DEPS PNG::PNG)
+canopy_module(map      DEPS canopy::core yaml-cpp PRIVATE_DEPS PNG::PNG BZip2::BZip2 PkgConfig::LZ4)
 canopy_module(search   DEPS canopy::lattice canopy::map TBB::tbb)
 canopy_module(adaptive DEPS canopy::search)
 canopy_module(mission  DEPS canopy::adaptive)

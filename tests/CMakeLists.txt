@@ -86,3 +86,8 @@ if(CANOPY_BUILD_HEAVY_TESTS)
             -DGENERATOR=${CMAKE_GENERATOR} -P ${PROJECT_SOURCE_DIR}/cmake/TestConsumer.cmake)
   set_tests_properties(install.consumer_builds PROPERTIES LABELS "heavy;install" TIMEOUT 600)
 endif()
+
+# The ROS bag tests write bz2 / lz4 chunks with the libraries the map reader decompresses with.
+if(TARGET canopy_map_tests)
+  target_link_libraries(canopy_map_tests PRIVATE BZip2::BZip2 PkgConfig::LZ4)
+endif()

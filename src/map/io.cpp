@@ -262,6 +262,15 @@ std::optional<MapData> fast_mpl(const std::string& text) {
   return m;
 }
 
+/// Whether the file starts like a ROS bag ("#ROSBAG V"; a YAML file would start a comment).
+bool is_rosbag(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw FormatError(path, "", "cannot open file");
+  char head[9] = {};
+  in.read(head, sizeof head);
+  return in.gcount() == sizeof head && std::string(head, sizeof head) == "#ROSBAG V";
+}
+
 bool has_key(const YAML::Node& map, const char* key) {
   for (const auto& kv : map)
     if (kv.first.IsScalar() && kv.first.Scalar() == key) return true;
@@ -278,6 +287,16 @@ MapData read_mpl_yaml(const std::string& path) {
 MapData read_map_server(const std::string& path) { return map_server_from_node(load_yaml_file(path), path); }
 
 MapData load_map(const std::string& path, double world_resolution) {
+  MapReadOptions options;
+  options.world_resolution = world_resolution;
+  return load_map(path, options);
+}
+
+MapData load_map(const std::string& path, const MapReadOptions& options) {
+  if (is_rosbag(path)) return read_rosbag_map(path, options.topic);
+  if (!options.topic.empty())
+    throw FormatError(path, "", fmt::format("a topic ('{}') was given, but the file is not a ROS bag", options.topic));
+  const double world_resolution = options.world_resolution;
   {
     const std::string text = read_text(path);
     const std::size_t first = text.find_first_not_of(" \t\r\n");

@@ -1,6 +1,7 @@
 #pragma once
 /// @file Readers and writers of the maps canopy reads (docs/formats.md, "Maps read by
-/// canopy"): the MPL / JPS YAML map, ROS map_server maps (YAML + PGM/PNG), and canopy worlds.
+/// canopy"): the MPL / JPS YAML map, ROS map_server maps (YAML + PGM/PNG), maps in ROS 1 bags
+/// (planning_ros_msgs/VoxelMap, nav_msgs/OccupancyGrid), and canopy worlds.
 #include <optional>
 #include <string>
 
@@ -12,17 +13,40 @@ namespace canopy {
 struct MapData {
   OccupancyGrid grid;
   std::optional<VecX> start, goal;
-  std::string kind;  ///< "mpl" | "map_server" | "world"
+  std::string kind;  ///< "mpl" | "map_server" | "rosbag" | "world"
   std::optional<World> world;  ///< set for kind == "world"
+  std::string topic, message_type;  ///< kind == "rosbag": where the map message came from
 };
 
-/// Loads any map, telling the formats apart by content: a YAML sequence of one-key maps with
-/// `data` is MPL/JPS; a mapping with `image` is a ROS map_server map; a mapping with
-/// `bounds` (and obstacles) is a canopy world, rasterised at `world_resolution`. Throws
-/// FormatError naming file, field and problem otherwise. The grid gets the default policy
-/// (unknown and outside occupied). Note: MPL files mark unknown as -1, and some (e.g. the
-/// authors' corridor.yaml) use -1 for all non-occupied space.
+struct MapReadOptions {
+  double world_resolution = 0.1;  ///< canopy worlds are rasterised at this resolution [m]
+  /// ROS bags: read the map on this topic (empty: the first map message of the bag). Naming a
+  /// topic for a file that is not a bag is an error.
+  std::string topic;
+};
+
+/// Loads any map, telling the formats apart by content: a file starting with `#ROSBAG` is a
+/// ROS bag (read_rosbag_map); a YAML sequence of one-key maps with `data` is MPL/JPS; a mapping
+/// with `image` is a ROS map_server map; a mapping with `bounds` (and obstacles) is a canopy
+/// world, rasterised at `world_resolution`. Throws FormatError naming file, field and problem
+/// otherwise. The grid gets the default policy (unknown and outside occupied). Note: MPL files
+/// mark unknown as -1, and some (e.g. the authors' corridor.yaml) use -1 for all non-occupied
+/// space.
+MapData load_map(const std::string& path, const MapReadOptions& options);
 MapData load_map(const std::string& path, double world_resolution = 0.1);
+
+/// A map message in a ROS 1 bag (format 2.0; chunks uncompressed, bz2 or lz4): the first
+/// planning_ros_msgs/VoxelMap or nav_msgs/OccupancyGrid message (earliest receive time, then
+/// file order), or the first on `topic`. Each message is decoded by the definition its
+/// connection record carries. VoxelMap: resolution, origin, dim (dim.z <= 1: a 2D grid), int8
+/// data x-fastest with 100 occupied, 0 free, -1 unknown. OccupancyGrid: info.resolution, width,
+/// height, origin position (orientation must be the identity), data row-major with -1 unknown
+/// and occupancy 0..100 read as map_server does (> 65 occupied, < 19.6 free, else unknown).
+/// Throws FormatError for a malformed or truncated bag, no map message (naming the topics the
+/// bag has), a `topic` without map messages, and invalid map contents.
+MapData read_rosbag_map(const std::string& path, const std::string& topic = "");
+/// The same from the bytes of a bag; `name` names it in errors.
+MapData parse_rosbag_map(const std::string& bytes, const std::string& name, const std::string& topic = "");
 
 /// MPL / JPS YAML: a list of one-key maps start, goal (optional), origin, dim, resolution,
 /// data (x-fastest; 100 occupied, 0 free, -1 unknown). Any other value is rejected.
