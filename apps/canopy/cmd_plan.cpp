@@ -63,7 +63,7 @@ json map_json(const OccupancyGrid& g, const OccupancyGrid& planning) {
 }
 
 struct PlanOpts {
-  std::string map, lattice, planner = "lattice", start, goal, out, figure, unknown = "auto", heuristic = "min_time";
+  std::string map, topic, lattice, planner = "lattice", start, goal, out, figure, unknown = "auto", heuristic = "min_time";
   std::size_t vertices = 0;
   double dispersion = 0;
   double goal_tol = 1.0, robot_radius = 0.3, budget_ms = 1000, epsilon = 1.0;
@@ -79,7 +79,7 @@ struct PlanOpts {
 };
 
 int run_plan(const PlanOpts& o) {
-  MapData md = load_map(o.map);
+  MapData md = load_map(o.map, {.topic = o.topic});
   const std::string unknown = apply_unknown_policy(md.grid, o.unknown, o.map);
   const int dim = md.grid.dim();
 
@@ -236,7 +236,7 @@ int run_plan(const PlanOpts& o) {
 }
 
 struct VerifyOpts {
-  std::string plan, map, goal, unknown = "auto";
+  std::string plan, map, topic, goal, unknown = "auto";
   double goal_tol = -1, robot_radius = -1;
 };
 
@@ -251,7 +251,7 @@ int run_verify(const VerifyOpts& o) {
     std::printf("%s: status %s: there is no trajectory to verify\n", o.plan.c_str(), pf.status.c_str());
     return kExitFailed;
   }
-  MapData md = load_map(o.map);
+  MapData md = load_map(o.map, {.topic = o.topic});
   std::string unknown = o.unknown;
   if (unknown == "auto" && raw.contains("unknown") && raw["unknown"].is_string()) unknown = raw["unknown"];
   apply_unknown_policy(md.grid, unknown, o.map);
@@ -283,7 +283,8 @@ int run_verify(const VerifyOpts& o) {
 const Registration reg_plan("plan", [](CLI::App& app) {
   auto o = std::make_shared<PlanOpts>();
   auto* c = app.add_subcommand("plan", "plan once on a map with the lattice planner or the input-sampling baseline");
-  c->add_option("--map", o->map, "map file (MPL/JPS YAML, ROS map_server YAML or canopy world)")->required();
+  c->add_option("--map", o->map, "map file (MPL/JPS YAML, ROS map_server YAML, ROS bag or canopy world)")->required();
+  c->add_option("--topic", o->topic, "ROS bag maps: the map topic (default: the first map message)");
   c->add_option("--lattice", o->lattice, "lattice file (the lattice planner's graph; the baseline's limits and rho)");
   c->add_option("--vertices", o->vertices, "family member: the first K vertices (default: the lattice's default member)");
   c->add_option("--dispersion", o->dispersion, "family member: the fewest vertices with dispersion <= D");
@@ -320,6 +321,7 @@ const Registration reg_verify("verify", [](CLI::App& app) {
   auto* c = app.add_subcommand("verify", "re-check a PLAN.json independently: dense disc test on the raw map, continuity, limits, goal");
   c->add_option("plan", o->plan, "PLAN.json")->required();
   c->add_option("--map", o->map, "the raw map the plan was made on")->required();
+  c->add_option("--topic", o->topic, "ROS bag maps: the map topic (default: the first map message)");
   c->add_option("--robot-radius", o->robot_radius, "robot radius [m] (default: the plan's, else 0.3)");
   c->add_option("--goal", o->goal, "goal position (default: the plan's, else the map's)");
   c->add_option("--goal-tol", o->goal_tol, "goal radius [m] (default: the plan's, else 1)");

@@ -59,6 +59,10 @@ json map_info(const MapData& m, const std::string& path) {
          {"free_fraction", std::max(0.0, 1 - g.occupied_fraction() - g.unknown_fraction())}};
   j["start"] = m.start ? vec_json(*m.start) : json(nullptr);
   j["goal"] = m.goal ? vec_json(*m.goal) : json(nullptr);
+  if (!m.topic.empty()) {
+    j["topic"] = m.topic;
+    j["message_type"] = m.message_type;
+  }
   if (m.start) j["start_blocked"] = g.blocked(*m.start);
   if (m.goal) j["goal_blocked"] = g.blocked(*m.goal);
   if (m.world) {
@@ -77,7 +81,8 @@ json map_info(const MapData& m, const std::string& path) {
 
 void print_info(const MapData& m, const std::string& path) {
   const OccupancyGrid& g = m.grid;
-  std::printf("%s: %s map, %dD\n", path.c_str(), m.kind.c_str(), g.dim());
+  std::printf("%s: %s map, %dD%s\n", path.c_str(), m.kind.c_str(), g.dim(),
+              m.topic.empty() ? "" : fmt::format(" ({} on {})", m.message_type, m.topic).c_str());
   const VecX lo = g.origin(), hi = g.upper();
   std::string cells = fmt::format("{} x {}", g.size()[0], g.size()[1]);
   std::string extent = fmt::format("[{:.6g}, {:.6g}] x [{:.6g}, {:.6g}]", lo[0], hi[0], lo[1], hi[1]);
@@ -169,18 +174,19 @@ void add_generate(CLI::App& parent) {
 
 void add_info(CLI::App& parent) {
   struct Opts {
-    std::string path;
+    std::string path, topic;
     double resolution = 0.1;
     bool json_out = false;
   };
   auto o = std::make_shared<Opts>();
   auto* c = parent.add_subcommand("info", "dimensions, occupancy and density statistics of a world or map (any format)");
-  c->add_option("map", o->path, "canopy world, MPL/JPS YAML map or ROS map_server YAML")->required();
+  c->add_option("map", o->path, "canopy world, MPL/JPS YAML map, ROS map_server YAML or ROS bag")->required();
   c->add_option("--resolution", o->resolution, "rasterisation resolution for worlds (m)")->capture_default_str();
+  c->add_option("--topic", o->topic, "ROS bags: the map topic (default: the first map message)");
   c->add_flag("--json", o->json_out, "print JSON");
   c->callback([o] {
     check_resolution(o->resolution);
-    const MapData m = load_map(o->path, o->resolution);
+    const MapData m = load_map(o->path, {.world_resolution = o->resolution, .topic = o->topic});
     if (o->json_out) std::printf("%s\n", map_info(m, o->path).dump(2).c_str());
     else print_info(m, o->path);
   });
@@ -188,22 +194,23 @@ void add_info(CLI::App& parent) {
 
 void add_plot(CLI::App& parent) {
   struct Opts {
-    std::string path, out;
+    std::string path, out, topic;
     double resolution = 0.1, inflate_radius = 0;
     std::string title;
   };
   auto o = std::make_shared<Opts>();
   auto* c = parent.add_subcommand("plot", "figure: top view of a world or map (3D: projection along z)");
-  c->add_option("map", o->path, "canopy world, MPL/JPS YAML map or ROS map_server YAML")->required();
+  c->add_option("map", o->path, "canopy world, MPL/JPS YAML map, ROS map_server YAML or ROS bag")->required();
   c->add_option("-o,--output", o->out, "PNG to write")->required();
   c->add_option("--resolution", o->resolution, "rasterisation resolution for worlds (m)")->capture_default_str();
+  c->add_option("--topic", o->topic, "ROS bags: the map topic (default: the first map message)");
   c->add_option("--inflate", o->inflate_radius, "also show the map inflated by this robot radius (m)");
   c->add_option("--title", o->title, "figure title (default: the file name)");
   c->callback([o] {
     check_resolution(o->resolution);
     if (!(o->inflate_radius >= 0) || !std::isfinite(o->inflate_radius))
       throw InvalidArgument(fmt::format("--inflate must be >= 0, got {}", o->inflate_radius));
-    const MapData m = load_map(o->path, o->resolution);
+    const MapData m = load_map(o->path, {.world_resolution = o->resolution, .topic = o->topic});
     json data = map_info(m, o->path);
     data["title"] = o->title.empty() ? o->path : o->title;
     constexpr int kMaxCells = 1600;
@@ -226,21 +233,22 @@ void add_plot(CLI::App& parent) {
 
 void add_convert(CLI::App& parent) {
   struct Opts {
-    std::string path, out, format = "mpl";
+    std::string path, out, topic, format = "mpl";
     double resolution = 0.1, inflate_radius = 0;
   };
   auto o = std::make_shared<Opts>();
   auto* c = parent.add_subcommand("convert", "write a world or map as an MPL/JPS YAML or ROS map_server map");
-  c->add_option("map", o->path, "canopy world, MPL/JPS YAML map or ROS map_server YAML")->required();
+  c->add_option("map", o->path, "canopy world, MPL/JPS YAML map, ROS map_server YAML or ROS bag")->required();
   c->add_option("-o,--output", o->out, "YAML to write (map_server: plus a .pgm next to it)")->required();
   c->add_option("--format", o->format, "mpl | map_server")->check(CLI::IsMember({"mpl", "map_server"}))->capture_default_str();
   c->add_option("--resolution", o->resolution, "rasterisation resolution for worlds (m)")->capture_default_str();
+  c->add_option("--topic", o->topic, "ROS bags: the map topic (default: the first map message)");
   c->add_option("--inflate", o->inflate_radius, "inflate by this robot radius first (m)");
   c->callback([o] {
     check_resolution(o->resolution);
     if (!(o->inflate_radius >= 0) || !std::isfinite(o->inflate_radius))
       throw InvalidArgument(fmt::format("--inflate must be >= 0, got {}", o->inflate_radius));
-    const MapData m = load_map(o->path, o->resolution);
+    const MapData m = load_map(o->path, {.world_resolution = o->resolution, .topic = o->topic});
     const OccupancyGrid g = o->inflate_radius > 0 ? inflate(m.grid, o->inflate_radius) : m.grid;
     if (o->format == "mpl") write_mpl_yaml(g, o->out, m.start, m.goal);
     else write_map_server(g, o->out);

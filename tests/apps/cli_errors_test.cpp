@@ -18,6 +18,7 @@
 #include "canopy/lattice/config.hpp"
 #include "canopy/lattice/io.hpp"
 #include "common/cli_runner.hpp"
+#include "common/rosbag_writer.hpp"
 #include "common/test_helpers.hpp"
 
 namespace {
@@ -69,6 +70,20 @@ void make_fixtures() {
     write(d / "map.yaml", "- start: [2, 2]\n- goal: [10, 10]\n- origin: [0, 0]\n- dim: [60, 60]\n"
                           "- resolution: 0.2\n- data: [" + data + "]\n");
     write(d / "nostart.yaml", "- origin: [0, 0]\n- dim: [60, 60]\n- resolution: 0.2\n- data: [" + data + "]\n");
+    // The same map in ROS bags (a VoxelMap on /voxel_map): whole, cut inside its chunk, with an
+    // unknown compression; and a bag without a map.
+    std::vector<int> cells;
+    for (int y = 0; y < 60; ++y)
+      for (int x = 0; x < 60; ++x) cells.push_back(x >= 28 && x < 32 && y >= 28 && y < 32 ? 100 : 0);
+    const std::string bag = canopy::test::voxel_map_bag(0.2f, {0, 0, 0}, {60, 60, 1}, cells);
+    write(d / "map.bag", bag);
+    write(d / "truncated.bag", bag.substr(0, 5000));
+    canopy::test::BagLayout zstd;
+    zstd.compression = "zstd";
+    write(d / "zstd.bag", canopy::test::voxel_map_bag(0.2f, {0, 0, 0}, {60, 60, 1}, cells, zstd));
+    std::string imu;
+    canopy::test::put_f64(imu, 9.81);
+    write(d / "nomap.bag", canopy::test::write_bag({{"/imu", "sensor_msgs/Imu", "float64 az\n"}}, {{0, 1, 0, imu}}));
     // A 3D lattice config small enough to build in a moment (bench builds configs in memory).
     write(d / "tiny3d.yaml", "dim: 3\norder: 2\nvmax: 2\namax: 2\nrho: 10\npmax: 1\ntiled: false\ndispersion: both_ways\n"
                              "samples: 40\n"
@@ -126,6 +141,11 @@ std::vector<Case> cases() {
        "canopy: error: " + missing + ": cannot open file"},
       {"plan_map_malformed", "plan --map " + f("bad_map.yaml") + " --lattice " + lat + " -o " + out, 2,
        f("bad_map.yaml") + ": data: has 3 values, dim 2 x 2 needs 4"},
+      {"plan_bag_no_map", "plan --map " + f("nomap.bag") + " --lattice " + lat + " -o " + out + " --start 2,2 --goal 10,10", 2,
+       f("nomap.bag") + ": no map message (planning_ros_msgs/VoxelMap or nav_msgs/OccupancyGrid) in the bag; its topics: /imu (sensor_msgs/Imu)"},
+      {"plan_bag_topic", "plan --map " + f("map.bag") + " --topic /map --lattice " + lat + " -o " + out + " --start 2,2 --goal 10,10", 2,
+       f("map.bag") + ": topic: no topic '/map' in the bag; its topics: /voxel_map (planning_ros_msgs/VoxelMap)"},
+      {"plan_topic_not_bag", plan + " --topic /map", 2, map + ": a topic ('/map') was given, but the file is not a ROS bag"},
       {"plan_lattice_missing", "plan --map " + map + " --lattice " + f("missing.lattice") + " -o " + out, 2,
        f("missing.lattice") + ": cannot open file"},
       {"plan_lattice_corrupt", "plan --map " + map + " --lattice " + f("not_a_lattice.lattice") + " -o " + out, 2,
@@ -182,6 +202,10 @@ std::vector<Case> cases() {
        f("bad_generator.yaml") + ": generator: missing"},
       {"world_info_resolution", "world info " + map + " --resolution 0", 2, "--resolution must be positive, got 0"},
       {"world_plot_inflate", "world plot " + map + " -o " + f("x.png") + " --inflate -1", 2, "--inflate must be >= 0, got -1"},
+      {"world_info_bag_truncated", "world info " + f("truncated.bag"), 2,
+       f("truncated.bag") + ": index_pos: truncated: the index starts at byte "},
+      {"world_convert_bag_compression", "world convert " + f("zstd.bag") + " -o " + f("c.yaml"), 2,
+       f("zstd.bag") + ": record at byte 4109 (chunk): compression 'zstd' is not supported (none, bz2, lz4)"},
       {"world_convert_format", "world convert " + map + " -o " + f("c.yaml") + " --format png", 2, "--format: png not in {mpl,map_server}"},
       // bvp
       {"bvp_limit", "bvp --from 0,0 --to 1,1 --vmax fast", 2, "--vmax: 'fast' is not a positive number or inf"},
@@ -259,6 +283,16 @@ TEST(CliErrors, FixturesAreUsable) {
   const CmdResult v = run("verify " + out + " --map " + f("map.yaml"));
   EXPECT_EQ(v.code, 0) << v.output;
   EXPECT_NE(v.output.find("plan holds"), std::string::npos) << v.output;
+  // The bag holds the same map: plan and verify on it (it names no start or goal).
+  const std::string bag_out = f("ok_bag.json");
+  const CmdResult pb = run("plan --map " + f("map.bag") + " --topic /voxel_map --lattice " + f("tiny.lattice") +
+                           " --start 2,2 --goal 10,10 -o " + bag_out);
+  ASSERT_EQ(pb.code, 0) << pb.output;
+  const CmdResult vb = run("verify " + bag_out + " --map " + f("map.bag") + " --topic /voxel_map");
+  EXPECT_EQ(vb.code, 0) << vb.output;
+  const CmdResult wi = run("world info " + f("map.bag"));
+  EXPECT_EQ(wi.code, 0) << wi.output;
+  EXPECT_NE(wi.output.find("rosbag map, 2D (planning_ros_msgs/VoxelMap on /voxel_map)"), std::string::npos) << wi.output;
 }
 
 }  // namespace
