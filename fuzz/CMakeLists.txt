@@ -33,6 +33,12 @@ add_executable(canopy_make_lattice_seeds tools/make_lattice_seeds.cpp)
 target_link_libraries(canopy_make_lattice_seeds PRIVATE canopy::lattice)
 canopy_warnings(canopy_make_lattice_seeds)
 
+# Writes the bag seeds of fuzz/corpus/rosbag with the tests' bag writer (a plain program).
+add_executable(canopy_make_rosbag_seeds tools/make_rosbag_seeds.cpp)
+target_include_directories(canopy_make_rosbag_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+target_link_libraries(canopy_make_rosbag_seeds PRIVATE BZip2::BZip2 PkgConfig::LZ4)
+canopy_warnings(canopy_make_rosbag_seeds)
+
 # Readers above the map module: PLAN.json (canopy::search) and mission files (canopy::sim).
 if(TARGET plan_json_fuzz)
   target_link_libraries(plan_json_fuzz PRIVATE canopy::search)
