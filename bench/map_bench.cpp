@@ -27,6 +27,14 @@ void BM_LoadMplTrees(benchmark::State& state) {
 }
 BENCHMARK(BM_LoadMplTrees)->Unit(benchmark::kMillisecond);
 
+// The same forest as the authors shipped it: a ROS bag with one VoxelMap message.
+void BM_LoadBagTrees(benchmark::State& state) {
+  const std::string bag = std::string(CANOPY_REFERENCE_DIR) + "/trees_dispersion_0.6.bag";
+  if (!std::filesystem::exists(bag)) return state.SkipWithError("reference bag absent");
+  for (auto _ : state) benchmark::DoNotOptimize(load_map(bag).grid.num_cells());
+}
+BENCHMARK(BM_LoadBagTrees)->Unit(benchmark::kMillisecond);
+
 void BM_InflateTrees(benchmark::State& state) {
   if (!std::filesystem::exists(kTrees)) return state.SkipWithError("reference map absent");
   const OccupancyGrid g = load_map(kTrees).grid;
