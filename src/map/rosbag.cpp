@@ -291,7 +291,19 @@ class BagReader {
       return v ? *v : std::string();
     };
     Connection c{r.field(file_, "topic"), get("type", true), get("message_definition", false)};
-    connections_.insert_or_assign(id, std::move(c));
+    if (const std::string* topic = f.find("topic"); topic && *topic != c.topic)
+      throw FormatError(file_, r.where + " (connection)",
+                        fmt::format("topic '{}' in its data, '{}' in its header", *topic, c.topic));
+    // The same connection appears in its first chunk and in the index: both must agree.
+    if (const auto it = connections_.find(id); it != connections_.end()) {
+      const Connection& old = it->second;
+      if (old.topic != c.topic || old.type != c.type || old.definition != c.definition)
+        throw FormatError(file_, r.where + " (connection)",
+                          fmt::format("connection {} was recorded before as {} ({}), now as {} ({})", id, old.topic,
+                                      old.type, c.topic, c.type));
+      return;
+    }
+    connections_.emplace(id, std::move(c));
   }
 
   void consider_message(const Record& r, Bytes& bytes) {

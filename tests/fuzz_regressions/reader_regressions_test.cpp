@@ -133,6 +133,17 @@ TEST(FuzzRegressions, WorldTreeFarOutsideBounds) {
   for (auto c : m.grid.cells()) EXPECT_EQ(c, static_cast<std::uint8_t>(canopy::Cell::free));
 }
 
+// rosbag_fuzz: the header of the connection record inside the chunk names topic /v/xel_map,
+// its data and the index's copy of the connection /voxel_map. The later record replaced the
+// earlier, so the map came from /v/xel_map, yet asking for that topic found nothing (the index
+// said the chunk held only /voxel_map). The topics of a record and the copies of a connection
+// must agree now (tests/map/rosbag_test.cpp has both cases).
+TEST(FuzzRegressions, BagConnectionRecordsDisagree) {
+  const auto e = expect_format_error([&] { (void)canopy::load_map(input_path("rosbag_connection_disagrees.bag")); });
+  EXPECT_EQ(e.field(), "chunk at byte 4109: record at byte 0 (connection)") << e.what();
+  EXPECT_EQ(e.problem(), "topic '/voxel_map' in its data, '/v/xel_map' in its header");
+}
+
 }  // namespace
 
 // mission_file_fuzz (in CI): a mapping used as a key, `{ ...: 01ption.5}:`, made the key check's

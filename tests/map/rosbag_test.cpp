@@ -294,6 +294,17 @@ TEST(Rosbag, RejectsMalformedBags) {
   rejects(with_definition(def), "/voxel_map", "type geometry_msgs/Point is not defined");
   rejects(with_definition("planning_ros_msgs/VoxelMap inner\n"), "/voxel_map", "contains itself");
   rejects(with_definition(""), "/voxel_map", "has no message_definition");
+  // The copies of a connection (in its chunk, in the index) must agree, and so must the topic
+  // of a connection record's header and data.
+  const std::string two = write_bag({{"/a", "planning_ros_msgs/VoxelMap", kVoxelMapDefinition}},
+                                    {{0, 0, 0, voxel_map_message(0.25f, {0, 0, 0}, {5, 3, 1}, cells)}});
+  // "topic=/a" stands in the chunk's connection record (header, data), then in the index's.
+  std::string renamed = two;
+  renamed.replace(renamed.find("topic=/a"), 8, "topic=/b");
+  rejects(renamed, "chunk at byte 4109: record at byte 0 (connection)", "topic '/a' in its data, '/b' in its header");
+  renamed.replace(renamed.find("topic=/a"), 8, "topic=/b");
+  rejects(renamed, "chunk at byte 4109: record at byte 0 (connection)",
+          "connection 0 was recorded before as /a (planning_ros_msgs/VoxelMap), now as /b");
 }
 
 TEST(Rosbag, SkipsChunksTheIndexShowsWithoutMaps) {
