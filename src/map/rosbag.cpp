@@ -240,7 +240,8 @@ class BagReader {
     if (r.data_len != 8ull * count)
       throw FormatError(file_, r.where, fmt::format("chunk info data has {} bytes, {} connections need {}", r.data_len, count, 8ull * count));
     const std::string d = bag_.data(r);
-    for (std::uint32_t i = 0; i < count; ++i) chunk_connections_[chunk_pos].insert(le32(d.data() + 8 * i));
+    auto& counts = chunk_connections_[chunk_pos];
+    for (std::uint32_t i = 0; i < count; ++i) counts[le32(d.data() + 8 * i)] += le32(d.data() + 8 * i + 4);
   }
 
   /// Whether a connection's messages can be the map asked for.
@@ -252,7 +253,8 @@ class BagReader {
   void read_chunk(const Record& r) {
     if (indexed_) {  // the index says which connections a chunk holds: skip those without a map
       const auto it = chunk_connections_.find(r.at);
-      if (it == chunk_connections_.end() || std::none_of(it->second.begin(), it->second.end(), [&](std::uint32_t c) { return wanted(c); }))
+      if (it == chunk_connections_.end() ||
+          std::none_of(it->second.begin(), it->second.end(), [&](const auto& c) { return c.second > 0 && wanted(c.first); }))
         return;
     }
     const std::string& compression = r.field(file_, "compression");
@@ -273,13 +275,34 @@ class BagReader {
     }
     std::istringstream in(std::move(data));
     Bytes chunk(in, file_, fmt::format("chunk at byte {}: ", r.at));
+    std::map<std::uint32_t, std::uint32_t> counts;  // messages per connection
     for (std::uint64_t pos = 0; pos < chunk.size();) {
       const Record c = chunk.record(pos, chunk.size(), "chunk");
       pos = c.end();
-      if (c.op == 0x07) add_connection(c, chunk);
-      else if (c.op == 0x02) consider_message(c, chunk);
-      else throw FormatError(file_, c.where, fmt::format("op {:#04x} inside a chunk (only connections 0x07 and messages 0x02)", c.op));
+      if (c.op == 0x07) {
+        add_connection(c, chunk);
+      } else if (c.op == 0x02) {
+        consider_message(c, chunk);
+        ++counts[c.u32(file_, "conn")];
+      } else {
+        throw FormatError(file_, c.where, fmt::format("op {:#04x} inside a chunk (only connections 0x07 and messages 0x02)", c.op));
+      }
     }
+    // Chunks were skipped by what the index says they hold: it must say the truth.
+    if (indexed_) {
+      std::map<std::uint32_t, std::uint32_t> listed;
+      for (const auto& [conn, n] : chunk_connections_.at(r.at))
+        if (n > 0) listed[conn] = n;
+      if (listed != counts)
+        throw FormatError(file_, where, fmt::format("holds messages per connection {}, its chunk info in the index says {}",
+                                                    counts_text(counts), counts_text(listed)));
+    }
+  }
+
+  static std::string counts_text(const std::map<std::uint32_t, std::uint32_t>& counts) {
+    std::string s;
+    for (const auto& [conn, n] : counts) s += fmt::format("{}{}: {}", s.empty() ? "" : ", ", conn, n);
+    return "{" + s + "}";
   }
 
   void add_connection(const Record& r, Bytes& bytes) {
@@ -354,7 +377,7 @@ class BagReader {
   Bytes bag_;
   bool indexed_ = false;
   std::map<std::uint32_t, Connection> connections_;
-  std::map<std::uint64_t, std::set<std::uint32_t>> chunk_connections_;
+  std::map<std::uint64_t, std::map<std::uint32_t, std::uint32_t>> chunk_connections_;  ///< index: messages per connection
   std::optional<Candidate> best_;
 };
 

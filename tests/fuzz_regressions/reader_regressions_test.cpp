@@ -144,6 +144,17 @@ TEST(FuzzRegressions, BagConnectionRecordsDisagree) {
   EXPECT_EQ(e.problem(), "topic '/voxel_map' in its data, '/v/xel_map' in its header");
 }
 
+// rosbag_fuzz: the index's chunk info of the first chunk lists connections 2 and 0 (/imu,
+// /map), the chunk holds messages on 2 and 1 (/voxel_map, at the earliest time). Without a
+// topic the chunk was read (it lists a map connection) and its VoxelMap won; with the topic
+// /voxel_map it was skipped by the index and the topic "held no message". A chunk that is read
+// must now hold exactly the messages its chunk info counts.
+TEST(FuzzRegressions, BagIndexMissesAConnection) {
+  const auto e = expect_format_error([&] { (void)canopy::load_map(input_path("rosbag_index_misses_connection.bag")); });
+  EXPECT_EQ(e.field(), "record at byte 4109 (chunk)") << e.what();
+  EXPECT_EQ(e.problem(), "holds messages per connection {1: 1, 2: 1}, its chunk info in the index says {0: 1, 2: 1}");
+}
+
 }  // namespace
 
 // mission_file_fuzz (in CI): a mapping used as a key, `{ ...: 01ption.5}:`, made the key check's

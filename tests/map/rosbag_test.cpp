@@ -321,6 +321,15 @@ TEST(Rosbag, SkipsChunksTheIndexShowsWithoutMaps) {
   ASSERT_NE(at, std::string::npos);
   bytes.replace(at, 16, "compression=zzzz");
   EXPECT_EQ(parse_rosbag_map(bytes, "skip.bag").grid.occupied_fraction(), 1);
+  // A chunk that is read must hold what its chunk info counts (else the index could hide maps
+  // from a read by topic): one chunk, its info counting 2 messages on the map connection.
+  l.messages_per_chunk = 0;
+  std::string lying = write_bag(conns, {{0, 1, 0, imu}, {1, 2, 0, voxel_map_message(1.0f, {0, 0, 0}, {1, 1, 1}, {100})}}, l);
+  const std::string counts = u32_bytes(0) + u32_bytes(1) + u32_bytes(1) + u32_bytes(1);  // the chunk info's data
+  ASSERT_EQ(lying.compare(lying.size() - 16, 16, counts), 0);
+  lying.replace(lying.size() - 4, 4, u32_bytes(2));
+  const FormatError e = format_error([&] { (void)parse_rosbag_map(lying, "lying.bag"); });
+  EXPECT_EQ(e.problem(), "holds messages per connection {0: 1, 1: 1}, its chunk info in the index says {0: 1, 1: 2}");
 }
 
 TEST(Rosbag, TopicOnlyForBags) {
