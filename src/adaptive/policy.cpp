@@ -130,16 +130,20 @@ AdaptiveDecision AdaptiveController::decide(OutcomeClass) {
         move(d, f, L, AdaptiveTrigger::blocked,
              fmt::format("{}; no dispersion serves at vmax {:g} m/s and no slower family exists", what, vmax_[f]));
       }
-    } else if (t1) {
-      if (L > 0)
-        move(d, f, L - 1, AdaptiveTrigger::overrun, what + ": budget broken -> higher dispersion");
-      else
-        move(d, f, L, AdaptiveTrigger::blocked, what + ": budget broken at the highest dispersion");
+    } else if (t1 && L > 0) {
+      move(d, f, L - 1, AdaptiveTrigger::overrun, what + ": budget broken -> higher dispersion");
+    } else if (!t1 && L + 1 < n) {
+      move(d, f, L + 1, AdaptiveTrigger::failure, what + ": no plan found -> lower dispersion");
     } else {
-      if (L + 1 < n)
-        move(d, f, L + 1, AdaptiveTrigger::failure, what + ": no plan found -> lower dispersion");
+      // The end of the family: the sparsest member breaks the budget, or the densest finds no
+      // plan. No dispersion serves at this speed either.
+      const std::string end = t1 ? "budget broken at the highest dispersion" : "no plan found at the lowest dispersion";
+      if (f + 1 < num_families())
+        move(d, f + 1, levels_[f + 1] / 2, AdaptiveTrigger::slow_down,
+             fmt::format("{}: {} -> slower family (vmax {:g} m/s, budget x{:g})", what, end, vmax_[f + 1],
+                         vmax_.front() / vmax_[f + 1]));
       else
-        move(d, f, L, AdaptiveTrigger::blocked, what + ": no plan found at the lowest dispersion");
+        move(d, f, L, AdaptiveTrigger::blocked, fmt::format("{}: {} and no slower family exists", what, end));
     }
     return d;
   }

@@ -106,23 +106,52 @@ TEST(AdaptiveController, HysteresisPreventsOscillation) {
   EXPECT_LE(at_two, plans / 4);
 }
 
-TEST(AdaptiveController, SlowerFamilyOnlyWhenOverrunsAndFailuresPersistTogether) {
-  // Overruns alone at the sparsest level: blocked, never a slower family.
+TEST(AdaptiveController, SlowerFamilyWhenNoDispersionServes) {
+  // Overruns at the sparsest level: no member is fast enough -> the slower family (its middle
+  // member); without a slower family the controller stays, blocked.
   {
     AdaptiveController c({3, 3}, {5.0, 3.0});
     c.reset(0, 0);
-    for (int i = 0; i < 50; ++i) {
-      const auto d = c.update(overrun());
-      EXPECT_NE(d.trigger, AdaptiveTrigger::slow_down);
-    }
-    EXPECT_EQ(c.family(), 0);
+    c.update(overrun());
+    const auto d = c.update(overrun());
+    EXPECT_EQ(d.trigger, AdaptiveTrigger::slow_down);
+    EXPECT_NE(d.reason.find("budget broken at the highest dispersion"), std::string::npos);
+    EXPECT_EQ(c.family(), 1);
+    EXPECT_EQ(c.level(), 1);
+    AdaptiveController alone({3}, {5.0});
+    alone.reset(0, 0);
+    for (int i = 0; i < 50; ++i) EXPECT_NE(alone.update(overrun()).trigger, AdaptiveTrigger::slow_down);
+    EXPECT_EQ(alone.family(), 0);
+    EXPECT_EQ(alone.level(), 0);
   }
-  // Failures alone at the densest level: blocked too.
+  // Failures at the densest level: no member finds a plan -> the slower family too.
   {
     AdaptiveController c({3, 3}, {5.0, 3.0});
     c.reset(0, 2);
-    for (int i = 0; i < 50; ++i) EXPECT_NE(c.update(failure()).trigger, AdaptiveTrigger::slow_down);
+    c.update(failure());
+    const auto d = c.update(failure());
+    EXPECT_EQ(d.trigger, AdaptiveTrigger::slow_down);
+    EXPECT_NE(d.reason.find("no plan found at the lowest dispersion"), std::string::npos);
+    EXPECT_EQ(c.family(), 1);
+    AdaptiveController alone({3}, {5.0});
+    alone.reset(0, 2);
+    int blocked = 0;
+    for (int i = 0; i < 50; ++i) {
+      const auto t = alone.update(failure()).trigger;
+      EXPECT_TRUE(t == AdaptiveTrigger::none || t == AdaptiveTrigger::blocked) << to_string(t);
+      blocked += t == AdaptiveTrigger::blocked ? 1 : 0;
+    }
+    EXPECT_EQ(blocked, 25);  // every second plan completes a fresh window of two failures
+    EXPECT_EQ(alone.level(), 2);
+  }
+  // Failures at a middle level move denser, not slower.
+  {
+    AdaptiveController c({3, 3}, {5.0, 3.0});
+    c.reset(0, 1);
+    c.update(failure());
+    EXPECT_EQ(c.update(failure()).trigger, AdaptiveTrigger::failure);
     EXPECT_EQ(c.family(), 0);
+    EXPECT_EQ(c.level(), 2);
   }
   // Level 1 overruns and level 0 fails: no dispersion serves at 5 m/s.
   {

@@ -25,6 +25,8 @@
 /// level a mean every level >= a is too slow. When both have fired recently and no level is
 /// left strictly between (max failed level + 1 >= min overran level), no dispersion serves at
 /// the current speed, and the controller moves to the next slower family (middle level).
+/// So it does when trigger 1 fires at the sparsest level or trigger 2 at the densest: nothing
+/// sparser or denser is left to try at this speed ("blocked" only without a slower family).
 /// It moves back up one family (middle level) after `speedup_streak` consecutive easy plans.
 ///
 /// Budget rule: the budget of family f is base_budget x vmax(family 0) / vmax(f): at a lower
