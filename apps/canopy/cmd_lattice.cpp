@@ -102,7 +102,19 @@ json report_json(const BuildReport& r) {
                        {"mean_degree", m.vertices ? static_cast<double>(m.edges) / static_cast<double>(m.vertices) : 0.0},
                        {"without_out_edges", m.without_out_edges},
                        {"without_in_edges", m.without_in_edges}});
+  json reductions = json::array();
+  for (const auto& x : r.reductions)
+    reductions.push_back({{"vertices", x.vertices},
+                          {"edges_before", x.edges_before},
+                          {"edges_after", x.edges_after},
+                          {"mean_degree_before", x.mean_degree_before},
+                          {"mean_degree_after", x.mean_degree_after},
+                          {"mean_cost_ratio", x.mean_cost_ratio},
+                          {"max_cost_ratio", x.max_cost_ratio},
+                          {"seconds", x.seconds}});
   return json{{"samples", r.samples},
+              {"reductions", reductions},
+              {"reduction_s", r.reduction_s},
               {"candidates", r.candidates},
               {"samples_excluded", r.samples_excluded},
               {"vertices", r.vertices},
@@ -145,6 +157,7 @@ json info_json(const Lattice& lat) {
               {"unsearchable_reason", lat.unsearchable_reason},
               {"origin", lat.origin},
               {"num_seeds", lat.num_seeds},
+              {"reduction_delta", lat.redundant.empty() ? json(nullptr) : json(lat.reduction_delta)},
               {"seeds", json::parse(lat.seeds.to_json())},
               {"params", params_json(lat.params)}};
 }
@@ -196,8 +209,15 @@ void add_build(CLI::App& parent) {
     std::printf("infeasible vertex pairs: %.2f%% in tile 0, %.2f%% to every tile copy (%llu pairs)\n",
                 100 * r.infeasible_pair_fraction, 100 * r.infeasible_pair_fraction_any_tile,
                 static_cast<unsigned long long>(r.pairs_checked));
-    std::printf("time: %.2f s (sampling %.2f, selection %.2f, edges %.2f)\n", r.total_s, r.sampling_s, r.selection_s,
-                r.edges_s);
+    std::printf("time: %.2f s (sampling %.2f, selection %.2f, edges %.2f, reduction %.2f)\n", r.total_s, r.sampling_s,
+                r.selection_s, r.edges_s, r.reduction_s);
+    if (!r.reductions.empty()) {
+      std::printf("control-set reduction, delta %g:\n%10s %12s %12s %14s %14s\n", cfg.control_set_delta, "vertices",
+                  "degree", "reduced", "mean ratio", "max ratio");
+      for (const auto& x : r.reductions)
+        std::printf("%10zu %12.2f %12.2f %14.4f %14.4f\n", x.vertices, x.mean_degree_before, x.mean_degree_after,
+                    x.mean_cost_ratio, x.max_cost_ratio);
+    }
     std::printf("%10s %12s %10s %10s %10s %10s\n", "vertices", "dispersion", "edges", "degree", "no_out", "no_in");
     for (const auto& m : r.members)
       std::printf("%10zu %12.6g %10zu %10.2f %10zu %10zu\n", m.vertices, m.dispersion, m.edges,
@@ -236,6 +256,8 @@ void add_info(CLI::App& parent) {
     if (!lat.unsearchable_reason.empty()) std::printf("not searchable: %s\n", lat.unsearchable_reason.c_str());
     if (lat.num_seeds > 0)
       std::printf("seed states: vertices 1..%u from %s\n", lat.num_seeds, lat.seeds.to_json().c_str());
+    if (!lat.redundant.empty())
+      std::printf("control set reduced (delta %g): members list their reduced edges\n", lat.reduction_delta);
     std::printf("dispersion list:");
     const std::size_t n = lat.dispersion_list.size();
     for (std::size_t k = 1; k <= n; ++k) {

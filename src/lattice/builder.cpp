@@ -425,7 +425,14 @@ BuildResult build_lattice_with_report(const BuildConfig& cfg, const BuildProgres
   for (auto& f : lat.family) f = std::min<std::uint32_t>(f, static_cast<std::uint32_t>(lat.vertices.size()));
   lat.family.erase(std::unique(lat.family.begin(), lat.family.end()), lat.family.end());
 
-  // 5. Per-member edge statistics.
+  // 5. Control-set reduction of every family member.
+  if (cfg.control_set_delta >= 0) {
+    const auto t5 = Clock::now();
+    rep.reductions = reduce_control_sets(lat, cfg.control_set_delta);
+    rep.reduction_s = seconds_since(t5);
+  }
+
+  // 6. Per-member edge statistics.
   std::vector<std::size_t> sizes(lat.family.begin(), lat.family.end());
   if (sizes.empty() || sizes.back() != lat.vertices.size()) sizes.push_back(lat.vertices.size());
   for (const std::size_t k : sizes) {
@@ -434,12 +441,16 @@ BuildResult build_lattice_with_report(const BuildConfig& cfg, const BuildProgres
     mr.dispersion = lat.dispersion_list[k - 1];
     std::vector<std::uint8_t> has_out(k, 0), has_in(k, 0);
     const double thr = params.edge_factor * mr.dispersion;
-    for (const auto& e : lat.edges)
+    const std::uint16_t bit = lat.reduction_bit(k);
+    for (std::size_t n = 0; n < lat.edges.size(); ++n) {
+      const auto& e = lat.edges[n];
+      if (bit && (lat.redundant[n] & bit)) continue;
       if (e.from < k && e.to < k && e.cost <= thr) {
         ++mr.edges;
         has_out[e.from] = 1;
         has_in[e.to] = 1;
       }
+    }
     for (std::size_t i = 0; i < k; ++i) {
       mr.without_out_edges += has_out[i] ? 0 : 1;
       mr.without_in_edges += has_in[i] ? 0 : 1;

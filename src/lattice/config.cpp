@@ -14,7 +14,7 @@ namespace {
 const std::set<std::string> kKnownKeys = {"dim",     "order", "vmax",         "amax",        "jmax",
                                           "rho",     "max_duration", "pmax",   "tiled",       "dispersion",
                                           "samples", "seed",  "edge_factor",  "max_vertices", "family",
-                                          "store_polynomials", "description", "seeds"};
+                                          "store_polynomials", "description", "seeds", "control_set_delta"};
 
 struct Reader {
   const YAML::Node& root;
@@ -181,6 +181,8 @@ void BuildConfig::validate() const {
     fail("max_vertices", fmt::format("{} exceeds samples + 1 = {} (vertices are chosen among the samples)",
                                      max_vertices, params.samples + 1));
   if (family.empty()) fail("family", "must list at least one vertex count");
+  if (control_set_delta >= 0 && family.size() > 16) fail("control_set_delta", "the reduction handles at most 16 family members");
+  if (!std::isfinite(control_set_delta)) fail("control_set_delta", "must be finite");
   std::size_t num_seeds = 0;
   try {
     num_seeds = seed_states(seeds, dyn).size();
@@ -258,6 +260,11 @@ BuildConfig parse_build_config(const std::string& yaml_text, const std::string& 
     }
   }
   cfg.store_polynomials = r.boolean("store_polynomials", false, true);
+  if (root["control_set_delta"]) {
+    cfg.control_set_delta = r.number("control_set_delta", false, 0);
+    if (!(cfg.control_set_delta >= 0) || !std::isfinite(cfg.control_set_delta))
+      r.fail("control_set_delta", fmt::format("must be finite and >= 0, got {}", cfg.control_set_delta));
+  }
   if (YAML::Node sn = root["seeds"]) cfg.seeds = parse_seeds(sn, p.dynamics, source);
   cfg.description = r.text("description", false, "");
   cfg.validate();

@@ -152,6 +152,14 @@ void validate_lattice(const Lattice& L) {
     if (std::isnan(E.duration) || E.duration < 0 || E.duration == kInf)
       throw InvalidArgument(fmt::format("lattice: edge {} ({} -> {}): duration {} must be finite and >= 0", e, E.from, E.to, E.duration));
   }
+  if (!L.redundant.empty() && L.redundant.size() != L.edges.size())
+    throw InvalidArgument(fmt::format("lattice: {} reduction masks for {} edges (must be parallel or empty)",
+                                      L.redundant.size(), L.edges.size()));
+  if (!L.redundant.empty() && L.family.size() < 16)
+    for (std::size_t e = 0; e < L.redundant.size(); ++e)
+      if (L.redundant[e] >> L.family.size())
+        throw InvalidArgument(fmt::format("lattice: edge {}'s reduction mask names a family member beyond the {} listed", e,
+                                          L.family.size()));
   if (!L.segments.empty()) {
     if (L.segments.size() != L.edges.size())
       throw InvalidArgument(fmt::format("lattice: {} segments for {} edges (must be parallel or empty)", L.segments.size(), L.edges.size()));
@@ -192,6 +200,9 @@ json header_of(const Lattice& L, bool polys) {
   h["dispersion"] = L.dispersion_list.empty() ? json(nullptr) : num_or_null(L.dispersion_list.back());
   h["origin"] = L.origin;
   h["unsearchable_reason"] = L.unsearchable_reason;
+  if (!L.redundant.empty()) {
+    h["reduction"] = {{"delta", L.reduction_delta}};
+  }
   if (L.num_seeds > 0) {
     h["num_seeds"] = L.num_seeds;
     h["seeds"] = json::parse(L.seeds.to_json());
@@ -298,6 +309,10 @@ std::string serialize_lattice(const Lattice& L, const LatticeWriteOptions& optio
       for (int a = 0; a < d; ++a)
         for (int k = 0; k < s.num_coeffs(); ++k) w.f64(s.coeff(a, k));
     }
+  for (const std::uint16_t m : L.redundant) {  // control-set reduction masks (header "reduction")
+    w.u8(static_cast<std::uint8_t>(m & 0xff));
+    w.u8(static_cast<std::uint8_t>(m >> 8));
+  }
   w.u64(fnv1a64(w.str().data(), w.str().size()));
   return std::move(w.str());
 }
@@ -335,6 +350,7 @@ Lattice parse_lattice(const std::string& data, const std::string& name) {
   int d = 0, q = 0;
   std::uint64_t nv = 0, ne = 0;
   bool polys = false;
+  bool reduced = false;
   if (header_ok && h.is_object()) {
     try {
       d = static_cast<int>(get_uint(h, "dim", name));
@@ -342,6 +358,7 @@ Lattice parse_lattice(const std::string& data, const std::string& name) {
       nv = get_uint(h, "vertices", name);
       ne = get_uint(h, "edges", name);
       polys = get_bool(h, "polynomials", name);
+      reduced = h.contains("reduction");
       if (d >= 2 && d <= 3 && q >= 2 && q <= 3 && nv < (1ull << 32) && ne < (1ull << 40)) {
         expected = kPreambleSize + hlen + nv * static_cast<std::size_t>(d * q) * 8 + nv * 8 + ne * kEdgeRecordSize;
         counts_ok = true;
@@ -355,6 +372,7 @@ Lattice parse_lattice(const std::string& data, const std::string& name) {
     for (std::uint64_t e = 0; e < ne && expected < size; ++e)
       expected += 1 + 8 + static_cast<std::size_t>(d) * static_cast<unsigned char>(data[expected]) * 8;
   }
+  if (counts_ok && reduced) expected += ne * 2;
   const std::uint64_t stored = Reader(data, size - kChecksumSize, size, name).u64("checksum");
   if (stored != fnv1a64(data.data(), size - kChecksumSize)) {
     if (counts_ok && size < expected + kChecksumSize)
@@ -453,6 +471,17 @@ Lattice parse_lattice(const std::string& data, const std::string& name) {
       for (int a = 0; a < d; ++a)
         for (int k = 0; k < nc; ++k) s.coeff(a, k) = r.f64("segments");
       L.segments.push_back(s);
+    }
+  }
+  if (reduced) {
+    const json& red = field(h, "reduction", name);
+    if (!red.is_object()) throw FormatError(name, "header.reduction", "not an object");
+    L.reduction_delta = get_double(red, "delta", name);
+    if (L.reduction_delta < 0) throw FormatError(name, "header.reduction.delta", "must be >= 0");
+    L.redundant.resize(ne);
+    for (auto& m : L.redundant) {
+      const std::uint16_t lo = r.u8("redundant");
+      m = static_cast<std::uint16_t>(lo | (r.u8("redundant") << 8));
     }
   }
   if (r.pos() != size - kChecksumSize)

@@ -22,7 +22,14 @@ bool in_member(const StoredEdge& e, std::size_t k, double threshold) {
 
 }  // namespace
 
-LatticeGraphPtr Lattice::graph(std::size_t k) const {
+std::uint16_t Lattice::reduction_bit(std::size_t k) const {
+  if (redundant.size() != edges.size()) return 0;
+  for (std::size_t f = 0; f < family.size() && f < 16; ++f)
+    if (family[f] == k) return static_cast<std::uint16_t>(1u << f);
+  return 0;
+}
+
+LatticeGraphPtr Lattice::graph(std::size_t k, bool full) const {
   if (!unsearchable_reason.empty())
     throw InvalidArgument(fmt::format("this lattice cannot be searched: {}", unsearchable_reason));
   if (k < 1 || k > vertices.size())
@@ -36,9 +43,10 @@ LatticeGraphPtr Lattice::graph(std::size_t k) const {
   if (!segments.empty() && segments.size() != edges.size())
     throw InvalidArgument(fmt::format("lattice has {} polynomials for {} edges", segments.size(), edges.size()));
   const double threshold = params.edge_factor * disp;
+  const std::uint16_t bit = full ? 0 : reduction_bit(k);
   std::vector<std::size_t> ids;
   for (std::size_t e = 0; e < edges.size(); ++e)
-    if (in_member(edges[e], k, threshold)) ids.push_back(e);
+    if (in_member(edges[e], k, threshold) && !(bit && (redundant[e] & bit))) ids.push_back(e);
   std::vector<EdgeSpec> specs(ids.size());
   if (!segments.empty()) {
     for (std::size_t n = 0; n < ids.size(); ++n) {
@@ -89,12 +97,13 @@ std::size_t Lattice::default_member() const {
   return family[family.size() / 2];
 }
 
-std::size_t Lattice::num_edges(std::size_t k) const {
+std::size_t Lattice::num_edges(std::size_t k, bool full) const {
   if (k < 1 || k > vertices.size() || k > dispersion_list.size() || !std::isfinite(dispersion(k))) return 0;
   const double threshold = params.edge_factor * dispersion(k);
+  const std::uint16_t bit = full ? 0 : reduction_bit(k);
   std::size_t n = 0;
-  for (const auto& e : edges)
-    if (in_member(e, k, threshold)) ++n;
+  for (std::size_t e = 0; e < edges.size(); ++e)
+    if (in_member(edges[e], k, threshold) && !(bit && (redundant[e] & bit))) ++n;
   return n;
 }
 

@@ -11,6 +11,7 @@
 
 #include "canopy/lattice/config.hpp"
 #include "canopy/lattice/lattice.hpp"
+#include "canopy/lattice/reduction.hpp"
 
 namespace canopy {
 
@@ -58,6 +59,8 @@ struct BuildReport {
   double infeasible_pair_fraction = 0;
   double infeasible_pair_fraction_any_tile = 0;
   std::vector<MemberReport> members;   ///< one per config family member, and the whole lattice last
+  std::vector<ReductionReport> reductions;  ///< per family member, when control_set_delta >= 0
+  double reduction_s = 0;
   double sampling_s = 0, selection_s = 0, edges_s = 0, total_s = 0;
 };
 

@@ -16,6 +16,7 @@
 ///   max_vertices: 1000
 ///   family: [50, 100, 200, 500, 1000]
 ///   store_polynomials: true  # optional: keep the edges' polynomials in the lattice
+///   control_set_delta: 0.1  # optional: drop edges two others replace within (1 + delta) (reduction.hpp)
 ///   seeds:                 # optional: states placed before the greedy fill (seeds.hpp)
 ///     cruise: {speeds: [2, 3.5, .inf], headings: 16}
 ///     braking: {speeds: [2, 4], headings: 8, deceleration: 1.5}
@@ -40,6 +41,7 @@ struct BuildConfig {
   std::string description;
   bool store_polynomials = true;      ///< keep every edge's polynomial in Lattice::segments
   SeedSpec seeds;                     ///< states selected right after the rest state
+  double control_set_delta = -1;      ///< >= 0: reduce every family member's control set (reduction.hpp); < 0: off
 
   /// Throws FormatError(source, field, problem) on any inconsistent value.
   void validate() const;

@@ -30,6 +30,10 @@ class Lattice {
   std::vector<double> dispersion_list;  ///< after each vertex; +inf while some sample is unreachable
   std::vector<StoredEdge> edges;        ///< sorted by (from, to, tile)
   std::vector<std::uint32_t> family;    ///< vertex counts of the members planners use (ascending)
+  /// Control-set reduction (reduction.hpp): bit f of redundant[e] marks edge e redundant in
+  /// family member f (`family[f]` vertices); empty when the lattice was not reduced.
+  std::vector<std::uint16_t> redundant;
+  double reduction_delta = 0;  ///< the delta of the reduction (when `redundant` is set)
   /// Seed states: vertices 1..num_seeds were placed from `seeds` before the greedy fill.
   std::uint32_t num_seeds = 0;
   SeedSpec seeds;
@@ -43,8 +47,9 @@ class Lattice {
   std::string origin;
 
   /// The member made of the first k vertices; throws InvalidArgument when k is out of range
-  /// or its dispersion is infinite. Polynomials come from `segments` or are re-solved.
-  LatticeGraphPtr graph(std::size_t k) const;
+  /// or its dispersion is infinite. Polynomials come from `segments` or are re-solved. A family
+  /// member of a reduced lattice leaves out its redundant edges unless `full`.
+  LatticeGraphPtr graph(std::size_t k, bool full = false) const;
   /// The member with the fewest vertices whose dispersion is <= target; throws when none is.
   LatticeGraphPtr graph_for_dispersion(double target) const;
   /// Fewest vertices with dispersion <= target (nullopt when none).
@@ -53,8 +58,10 @@ class Lattice {
   std::size_t default_member() const;
   /// Dispersion of the first k vertices.
   double dispersion(std::size_t k) const { return dispersion_list.at(k - 1); }
-  /// Number of edges of member k.
-  std::size_t num_edges(std::size_t k) const;
+  /// Number of edges of member k (after the reduction, unless `full`).
+  std::size_t num_edges(std::size_t k, bool full = false) const;
+  /// The mask bit of member k in `redundant` (0 when k is no family member or not reduced).
+  std::uint16_t reduction_bit(std::size_t k) const;
 };
 
 }  // namespace canopy
