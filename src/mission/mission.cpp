@@ -6,6 +6,7 @@
 
 #include "canopy/core/error.hpp"
 #include "canopy/mission/braking.hpp"
+#include "canopy/search/heuristic.hpp"
 #include "canopy/mission/local_window.hpp"
 
 namespace canopy {
@@ -178,6 +179,9 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   // Its clearance field: edges are checked by sphere tracing. Like the inflation, the field
   // is a product of the mapping side and is not counted as planning work.
   const ClearanceField planning_field(planning);
+  // Cells no accepted plan can enter: the obstacle-aware heuristic's map (planning work: the
+  // planner charges its distance field; this inflation is map-side like the planning map).
+  const OccupancyGrid forbidden = forbidden_map(window, cfg_.robot_radius);
   window.policy().unknown_is_occupied = true;
   OccupancyGrid safe = planning_map(window, cfg_.robot_radius, cfg_.collision);
   const double step = collision_step(known.resolution(), cfg_.collision);
@@ -200,6 +204,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     PlanRequest req;
     req.map = &planning;
     req.clearance = &planning_field;
+    if (cfg_.obstacle_heuristic) req.forbidden = &forbidden;
     req.start = start;
     req.goal.position = rec.local_goal;
     req.goal.tolerance = cfg_.local_goal_tolerance;

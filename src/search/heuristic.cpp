@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include "canopy/map/inflate.hpp"
 #include <fmt/format.h>
 
 namespace canopy {
@@ -58,6 +60,88 @@ double heuristic_cost(HeuristicKind kind, const State& s, const GoalRegion& goal
     T = std::max(T, min_time_to_cover(D, v0, limits.vmax, limits.amax));
   }
   return rho * T;
+}
+
+void ObstacleHeuristic::compute(const OccupancyGrid& map, const GoalRegion& goal, PlanStats& stats) {
+  map_ = &map;
+  active_ = false;
+  if (!map.policy().outside_is_occupied || goal.position.size() != map.dim()) return;
+  const int d = map.dim();
+  const CellIndex n = map.size();
+  const double res = map.resolution();
+  steps_.assign(map.num_cells(), -1);
+  queue_.clear();
+  // Seeds: every non-forbidden cell whose box meets the goal ball.
+  CellIndex lo{0, 0, 0}, hi{0, 0, 0};
+  for (int a = 0; a < d; ++a) {
+    lo[a] = std::clamp(static_cast<int>(std::floor((goal.position[a] - goal.tolerance - map.origin()[a]) / res)), 0, n[a] - 1);
+    hi[a] = std::clamp(static_cast<int>(std::floor((goal.position[a] + goal.tolerance - map.origin()[a]) / res)), 0, n[a] - 1);
+  }
+  for (int z = lo[2]; z <= hi[2]; ++z)
+    for (int y = lo[1]; y <= hi[1]; ++y)
+      for (int x = lo[0]; x <= hi[0]; ++x) {
+        const CellIndex c{x, y, z};
+        if (map.blocked(c)) continue;
+        double g2 = 0;  // squared gap between the cell box and the goal point
+        for (int a = 0; a < d; ++a) {
+          const double l = map.origin()[a] + c[a] * res, h = l + res, p = goal.position[a];
+          const double gap = p < l ? l - p : (p > h ? p - h : 0.0);
+          g2 += gap * gap;
+        }
+        if (g2 > goal.tolerance * goal.tolerance) continue;
+        const std::size_t i = map.linear(c);
+        steps_[i] = 0;
+        queue_.push_back(static_cast<std::uint32_t>(i));
+      }
+  // Breadth-first over 3^d - 1 neighbours.
+  const std::size_t sx = 1, sy = static_cast<std::size_t>(n[0]), sz = static_cast<std::size_t>(n[0]) * n[1];
+  for (std::size_t head = 0; head < queue_.size(); ++head) {
+    const std::uint32_t i = queue_[head];
+    const std::int32_t k = steps_[i] + 1;
+    const int x = static_cast<int>(i % sy), y = static_cast<int>((i / sy) % n[1]), z = static_cast<int>(i / sz);
+    for (int dz = (d == 3 ? -1 : 0); dz <= (d == 3 ? 1 : 0); ++dz) {
+      if (z + dz < 0 || z + dz >= n[2]) continue;
+      for (int dy = -1; dy <= 1; ++dy) {
+        if (y + dy < 0 || y + dy >= n[1]) continue;
+        for (int dx = -1; dx <= 1; ++dx) {
+          if (x + dx < 0 || x + dx >= n[0]) continue;
+          const std::size_t j = i + static_cast<std::size_t>(static_cast<std::ptrdiff_t>(dx) * static_cast<std::ptrdiff_t>(sx) +
+                                                             static_cast<std::ptrdiff_t>(dy) * static_cast<std::ptrdiff_t>(sy) +
+                                                             static_cast<std::ptrdiff_t>(dz) * static_cast<std::ptrdiff_t>(sz));
+          if (steps_[j] >= 0) continue;
+          const auto v = static_cast<Cell>(map.cells()[j]);
+          if (v == Cell::occupied || (v == Cell::unknown && map.policy().unknown_is_occupied)) continue;
+          steps_[j] = k;
+          queue_.push_back(static_cast<std::uint32_t>(j));
+        }
+      }
+    }
+  }
+  stats.field_cells += queue_.size();
+  active_ = true;
+}
+
+double ObstacleHeuristic::distance_bound(const VecX& p) const {
+  if (!active_) return 0;
+  const CellIndex c = map_->cell_of(p);
+  if (!map_->in_bounds(c)) return 0;
+  const std::int32_t k = steps_[map_->linear(c)];
+  if (k < 0) return kInf;
+  return std::max(0, k - 1) * map_->resolution();
+}
+
+double ObstacleHeuristic::cost_bound(const VecX& p, double vmax, double rho) const {
+  if (!active_ || !std::isfinite(vmax)) return 0;
+  const double l = distance_bound(p);
+  return std::isfinite(l) ? rho * l / vmax : kInf;
+}
+
+OccupancyGrid forbidden_map(const OccupancyGrid& raw, double robot_radius) {
+  if (!(robot_radius >= 0) || !std::isfinite(robot_radius))
+    throw InvalidArgument(fmt::format("forbidden_map: the robot radius must be finite and >= 0, got {}", robot_radius));
+  const double diag = raw.resolution() * std::sqrt(static_cast<double>(raw.dim()));
+  if (robot_radius > diag) return inflate(raw, robot_radius - diag);
+  return raw;
 }
 
 bool in_goal_region(const State& s, const GoalRegion& goal) {
@@ -149,6 +233,7 @@ void WorkModel::validate() const {
   check(checks_per_bvp, "checks_per_bvp", false);
   check(checks_per_generated, "checks_per_generated", false);
   check(checks_per_bound, "checks_per_bound", false);
+  check(checks_per_field_cell, "checks_per_field_cell", false);
 }
 
 Budget Budget::work_ms(double ms, const WorkModel& model) {
@@ -163,6 +248,7 @@ Budget Budget::point_queries(std::uint64_t n) {
   b.work_model.checks_per_bvp = 0;
   b.work_model.checks_per_generated = 0;
   b.work_model.checks_per_bound = 0;
+  b.work_model.checks_per_field_cell = 0;
   b.work_units = static_cast<double>(n);
   return b;
 }

@@ -104,6 +104,7 @@ struct InputSamplingPlanner::Impl {
   BvpSolver solver;  ///< final-segment shots
   AStarCore<InputSpace> core;
   InputSpace space;
+  ObstacleHeuristic field;
   Impl(const Dynamics& d, BvpOptions o) : solver(d, o) {}
 };
 
@@ -200,7 +201,16 @@ PlanResult InputSamplingPlanner::plan(const PlanRequest& req) {
   sp.checker = &checker;
   sp.map = req.map;
   sp.stats = &st;
-  const auto heuristic = [&](const State& s) { return heuristic_cost(opt_.heuristic, s, req.goal, dyn_.limits, opt_.rho); };
+  ObstacleHeuristic& field = impl_->field;
+  if (req.forbidden) {
+    field.compute(*req.forbidden, req.goal, st);
+    if (term.work_exhausted(st)) return finish_result(res, PlanStatus::budget_exhausted, "work budget exhausted", term.start());
+  }
+  const bool use_field = req.forbidden && field.active();
+  const auto heuristic = [&](const State& s) {
+    const double h = heuristic_cost(opt_.heuristic, s, req.goal, dyn_.limits, opt_.rho);
+    return use_field ? std::max(h, field.cost_bound(s.pos(), dyn_.limits.vmax, opt_.rho)) : h;
+  };
   AStarOptions ao;
   ao.epsilon = opt_.epsilon;
   ao.record_visited = opt_.record_visited;

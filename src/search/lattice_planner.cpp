@@ -114,6 +114,7 @@ struct LatticePlanner::Impl {
   LatticeSpace space;
   std::vector<StartEdge> start_edges;
   std::vector<std::pair<std::uint32_t, std::array<int, 3>>> start_candidates;
+  ObstacleHeuristic field;
 
   Impl(const LatticeGraph& g) : solver(g.dynamics(), g.params().bvp_options()), start_bound(g.params()) {}
 };
@@ -266,7 +267,16 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
     if (feasible == 0) return finish(PlanStatus::no_path, "no online BVP connects the moving start to the lattice");
     if (term.work_exhausted(st)) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
   }
-  const auto heuristic = [&](const State& s) { return heuristic_cost(opt_.heuristic, s, req.goal, lim, rho); };
+  ObstacleHeuristic& field = im.field;
+  if (req.forbidden) {
+    field.compute(*req.forbidden, req.goal, st);
+    if (term.work_exhausted(st)) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
+  }
+  const bool use_field = req.forbidden && field.active();
+  const auto heuristic = [&](const State& s) {
+    const double h = heuristic_cost(opt_.heuristic, s, req.goal, lim, rho);
+    return use_field ? std::max(h, field.cost_bound(s.pos(), lim.vmax, rho)) : h;
+  };
   AStarOptions ao;
   ao.epsilon = opt_.epsilon;
   ao.lazy = opt_.lazy;

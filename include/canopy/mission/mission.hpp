@@ -70,6 +70,8 @@ struct MissionConfig {
   /// The robot must come to rest in the goal ball (success needs |v| <= stop_speed there);
   /// otherwise it may pass through it at a speed whose braking trajectory stays known-free.
   bool stop_at_goal = false;
+  /// Give the planners the forbidden map (the obstacle-aware distance-field heuristic).
+  bool obstacle_heuristic = true;
   double stop_speed = 0.1;  ///< [m/s]
   GlobalPlannerOptions global;
   CollisionOptions collision;

@@ -77,6 +77,7 @@ class AStarCore {
     shots_tried_ = 0;
     best_goal_ = kInf;
     terminal_ = kNone;
+    reopened_ = 0;
     if (!bound_ || bound_dyn_.limits.vmax != solver.dynamics().limits.vmax ||
         bound_dyn_.limits.amax != solver.dynamics().limits.amax || bound_rho_ != solver.options().rho) {
       LatticeParams lp;
@@ -100,9 +101,15 @@ class AStarCore {
         nodes_.push_back(m);
         if (terminal) terminal_ = idx;
       }
-      if (nodes_[idx].closed) return true;
-      ++st.generated;
       const double g2 = nodes_[parent].g + c;
+      if (nodes_[idx].closed) {
+        // A cheaper way into an expanded state: the heuristic was not consistent there (the
+        // obstacle-aware bound is consistent only up to a cell): re-open it, so A* stays optimal.
+        if (terminal || !(g2 < nodes_[idx].g * (1 - 1e-12) - 1e-12)) return true;
+        nodes_[idx].closed = false;
+        ++reopened_;
+      }
+      ++st.generated;
       if (!lazy) {
         if (g2 >= nodes_[idx].g) return true;
         const bool free = check();
@@ -259,6 +266,8 @@ class AStarCore {
   }
 
   std::size_t nodes() const { return nodes_.size(); }
+  /// States re-opened by the last query (a cheaper path into an expanded state).
+  std::uint64_t reopened() const { return reopened_; }
 
  private:
   struct Node {
@@ -276,6 +285,7 @@ class AStarCore {
   std::vector<VecX> visited_;
   std::uint32_t shots_tried_ = 0;
   std::uint32_t terminal_ = kNone;
+  std::uint64_t reopened_ = 0;
   double best_goal_ = kInf;
   std::optional<CostBound> bound_;
   Dynamics bound_dyn_;

@@ -29,6 +29,40 @@ double min_time_to_cover(double D, double v0, double vmax, double amax);
 /// max(0, |dp_i| - tol) under per-axis limits, and effort is non-negative.
 double heuristic_cost(HeuristicKind kind, const State& s, const GoalRegion& goal, const Limits& limits, double rho);
 
+/// The obstacle-aware part of the heuristic (docs/architecture.md, "Heuristics"): a breadth-first
+/// distance field over the cells of a *forbidden map* — cells no point of an accepted plan can
+/// lie in, forbidden_map(raw, r) — from every cell that meets the goal ball, 8-connected in 2D
+/// (26 in 3D) with unit steps, so k(c) is the Chebyshev (L-infinity) step count. A continuous
+/// curve of L-infinity length l through non-forbidden cells from cell c to the goal ball splits
+/// into ceil(l / res) pieces of length <= res whose ends lie in adjacent non-forbidden cells,
+/// so k(c) <= l / res + 1; per-axis |v| <= vmax makes its duration >= l / vmax, and
+/// rho * max(0, k - 1) * res / vmax is an admissible time cost (+inf when c cannot reach the
+/// goal: no plan can). Consistent up to rho * res / vmax per edge (the core re-opens states).
+class ObstacleHeuristic {
+ public:
+  /// Computes the field for `goal` on `forbidden` (outside its bounds counts as forbidden: a
+  /// map with a free outside disables the field). Counts the cells visited into
+  /// `stats.field_cells`.
+  void compute(const OccupancyGrid& forbidden, const GoalRegion& goal, PlanStats& stats);
+  /// False until compute() ran on a map with a blocked outside.
+  bool active() const { return active_; }
+  /// The admissible lower bound on the L-infinity length [m] from p to the goal ball.
+  double distance_bound(const VecX& p) const;
+  /// rho * distance_bound(p) / vmax.
+  double cost_bound(const VecX& p, double vmax, double rho) const;
+
+ private:
+  const OccupancyGrid* map_ = nullptr;
+  std::vector<std::int32_t> steps_;  ///< -1: unreachable
+  std::vector<std::uint32_t> queue_;
+  bool active_ = false;
+};
+
+/// The forbidden map of `raw` for a robot of radius r: cells of which *every* point lies within
+/// distance < r of a blocked raw cell (inflate(raw, r - res sqrt(d)) when r exceeds the cell
+/// diagonal, else the blocked cells of raw themselves). Same geometry and policy as `raw`.
+OccupancyGrid forbidden_map(const OccupancyGrid& raw, double robot_radius);
+
 /// Euclidean |p - goal| <= tolerance and, when set, |v_i - goal v_i| <= velocity_tolerance.
 bool in_goal_region(const State& s, const GoalRegion& goal);
 

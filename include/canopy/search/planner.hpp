@@ -61,6 +61,7 @@ struct WorkModel {
   double checks_per_bvp = 70;       ///< an online BVP
   double checks_per_generated = 6;  ///< a generated search state (also an input the limits reject)
   double checks_per_bound = 1;      ///< a lower-bound test of a start candidate
+  double checks_per_field_cell = 0.1;  ///< a cell of the obstacle-aware heuristic's distance field
   /// Throws InvalidArgument naming the bad weight.
   void validate() const;
 };
@@ -83,6 +84,9 @@ struct PlanRequest {
   /// Optional ClearanceField built from exactly *map* (not owned). With it, edges are
   /// collision-checked by sphere tracing: the same guarantee with far fewer point queries.
   const ClearanceField* clearance = nullptr;
+  /// Optional forbidden map of the same raw map and radius (forbidden_map() in heuristic.hpp):
+  /// with it the planners add the obstacle-aware distance-field heuristic.
+  const OccupancyGrid* forbidden = nullptr;
   State start;
   GoalRegion goal;
   Budget budget;
@@ -96,6 +100,7 @@ struct PlanStats {
   std::uint64_t online_bvps = 0;       ///< BVPs solved during the query (start connections, shots)
   std::uint64_t bound_tests = 0;       ///< lower-bound tests of start candidates
   std::uint64_t shots = 0;             ///< final-segment BVPs tried
+  std::uint64_t field_cells = 0;       ///< cells visited by the obstacle-aware heuristic's field
   double time_ms = 0;                  ///< wall-clock time of plan()
   std::size_t peak_workspace = 0;      ///< largest number of states held (open + closed)
 };
@@ -103,7 +108,8 @@ struct PlanStats {
 /// The work of a query in work units under `m`.
 inline double work_units(const PlanStats& s, const WorkModel& m) {
   return static_cast<double>(s.collision_checks) + static_cast<double>(s.online_bvps) * m.checks_per_bvp +
-         static_cast<double>(s.generated) * m.checks_per_generated + static_cast<double>(s.bound_tests) * m.checks_per_bound;
+         static_cast<double>(s.generated) * m.checks_per_generated + static_cast<double>(s.bound_tests) * m.checks_per_bound +
+         static_cast<double>(s.field_cells) * m.checks_per_field_cell;
 }
 /// The work of a query in milliseconds under `m`.
 inline double work_ms(const PlanStats& s, const WorkModel& m) { return work_units(s, m) * m.ms_per_check; }
