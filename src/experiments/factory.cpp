@@ -5,6 +5,7 @@
 
 #include "canopy/adaptive/adaptive_planner.hpp"
 #include "canopy/core/error.hpp"
+#include "canopy/lattice/config.hpp"
 
 namespace canopy {
 
@@ -60,9 +61,15 @@ std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, LatticeProvider& 
   throw InvalidArgument("unknown planner kind");
 }
 
+Dynamics lattice_dynamics(const std::string& path, LatticeProvider& lattices) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  if ((ext == ".yaml" || ext == ".yml") && std::filesystem::exists(path)) return read_build_config(path).params.dynamics;
+  return lattices.get(path)->params.dynamics;
+}
+
 void check_planner_dimension(const PlannerSpec& spec, LatticeProvider& lattices, int dim) {
   for (const auto& path : spec.lattices) {
-    const int d = lattices.get(path)->params.dynamics.dim;
+    const int d = lattice_dynamics(path, lattices).dim;
     if (d != dim) throw FormatError(path, "dim", fmt::format("lattice is {}D but the world is {}D", d, dim));
     if (spec.kind != PlannerKind::adaptive) break;  // the others use the first lattice only
   }

@@ -29,8 +29,13 @@ InputSamplingOptions baseline_planner_options(const PlannerSpec& spec, LatticePr
 /// lattices of different dimensions).
 std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, LatticeProvider& lattices);
 
+/// The dynamics (d, q, limits) of the lattice at `path`: read from a build config without
+/// building it (so a mismatch is reported before a long build), else from the lattice file.
+Dynamics lattice_dynamics(const std::string& path, LatticeProvider& lattices);
+
 /// Throws FormatError naming the lattice when the planner of `spec` plans in another dimension
-/// than `dim` (e.g. "lattice is 2D but the world is 3D").
+/// than `dim` (e.g. "lattice is 2D but the world is 3D"); checked from build configs before
+/// anything is built.
 void check_planner_dimension(const PlannerSpec& spec, LatticeProvider& lattices, int dim);
 
 }  // namespace canopy
