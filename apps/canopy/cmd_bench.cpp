@@ -1,141 +1,238 @@
-// `canopy bench SUITE [--seeds N | --maps N] -o DIR`: the experiment suites
-// (bench_*.cpp). Each writes DIR/runs.csv (one row per run: planner, seed, success and the
-// suite's measures), DIR/summary.json, DIR/table.md (printed) and PNG figures.
+// `canopy bench SUITE [--seeds N | --maps N] -o DIR`: the experiment suites of the library
+// (canopy/experiments/suites.hpp). This file parses the flags, calls the suite, writes
+// DIR/runs.csv, DIR/summary.json and DIR/table.md (printed), and draws the PNG figures.
+#include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
 #include <memory>
+#include <optional>
 
-#include "bench_common.hpp"
-#include "bench_suites.hpp"
 #include "canopy/core/error.hpp"
+#include "canopy/experiments/suites.hpp"
+#include "cli_lattices.hpp"
 #include "command.hpp"
+#include "plot.hpp"
 
 namespace canopy::cli {
 namespace {
 
-using bench::SuiteOptions;
+namespace fs = std::filesystem;
 
-void prepare(SuiteOptions& o) {
-  if (o.out_dir.empty()) throw InvalidArgument("bench: -o DIR is required");
-  if (o.runs < 0) throw InvalidArgument(fmt::format("bench: --seeds/--maps must be positive, got {}", o.runs));
-  std::error_code ec;
-  std::filesystem::create_directories(o.out_dir, ec);
-  if (ec || !std::filesystem::is_directory(o.out_dir))
-    throw InvalidArgument(fmt::format("bench: cannot create the output directory {}", o.out_dir.string()));
-}
+/// Flags every suite takes.
+struct CommonFlags {
+  fs::path out_dir;
+  bool figures = true;
+  bool quiet = false;
+};
 
-/// Options every suite takes; `runs_name` is --maps or --seeds.
-CLI::App* common(CLI::App* c, SuiteOptions& o, const std::string& runs_name, const std::string& runs_help) {
-  c->add_option("-o,--output", o.out_dir, "output directory (created)")->required();
-  c->add_option(runs_name, o.runs, runs_help);
-  c->add_option("--first-seed", o.seed, "seed of the first run; run i uses first-seed + i")->capture_default_str();
-  c->add_option("--threads", o.threads, "worker threads (0: all cores)")->capture_default_str();
-  c->add_flag("--no-figures", [&o](std::int64_t) { o.figures = false; }, "skip the PNG figures");
-  c->add_flag("--quiet", o.quiet, "no progress on stderr");
+CLI::App* common(CLI::App* c, CommonFlags& f, std::uint64_t& first_seed, int& threads) {
+  c->add_option("-o,--output", f.out_dir, "output directory (created)")->required();
+  c->add_option("--first-seed", first_seed, "seed of the first run; run i uses first-seed + i")->capture_default_str();
+  c->add_option("--threads", threads, "worker threads (0: all cores)")->capture_default_str();
+  c->add_flag("--no-figures", [&f](std::int64_t) { f.figures = false; }, "skip the PNG figures");
+  c->add_flag("--quiet", f.quiet, "no progress on stderr");
   return c;
 }
 
-void mission_options(CLI::App* c, bench::MissionSetup& m) {
-  c->add_option("--max-time", m.max_time, "mission time limit [s]")->capture_default_str();
-  c->add_option("--replan-period", m.replan_period, "replan period = planning latency [s]")->capture_default_str();
-  c->add_option("--budget-ms", m.budget_ms, "planning budget per replan [ms]")->capture_default_str();
-  c->add_option("--ms-per-check", m.ms_per_check, "work timing: stated cost of one collision check [ms]")
+void create_output_dir(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir))
+    throw InvalidArgument(fmt::format("bench: cannot create the output directory {}", dir.string()));
+}
+
+SuiteProgress progress_printer(bool quiet) {
+  if (quiet) return {};
+  return [](const std::string& suite, std::size_t done, std::size_t total) {
+    std::fprintf(stderr, "%s: %zu/%zu runs\n", suite.c_str(), done, total);
+  };
+}
+
+/// Writes the suite's files, prints its tables and draws its figures; exit 1 on defects.
+void finish(const SuiteOutput& out, const CommonFlags& f) {
+  write_suite_output(out, f.out_dir);
+  std::fwrite(out.text.data(), 1, out.text.size(), stdout);
+  std::fflush(stdout);
+  for (const auto& m : out.defect_messages) std::fprintf(stderr, "%s\n", m.c_str());
+  if (f.figures) {
+    for (const auto& fig : out.figures) {
+      try {
+        make_figure(fig.script, fig.data, f.out_dir / (fig.name + ".png"));
+      } catch (const Error& e) {
+        std::fprintf(stderr, "bench: figure %s.png not made: %s\n", fig.name.c_str(), e.what());
+      }
+    }
+  }
+  exit_code() = out.defects ? kExitFailed : kExitOk;
+}
+
+/// The mission flags of forest-mission and density-sweep: --mission and overrides of its fields.
+struct MissionFlags {
+  std::string mission;  ///< "" = the default mission
+  std::string lattice;
+  std::vector<std::string> slower_families;
+  CLI::Option *lattice_opt = nullptr, *slower_opt = nullptr;
+  CLI::Option *max_time = nullptr, *replan_period = nullptr, *budget_ms = nullptr, *ms_per_check = nullptr,
+              *horizon = nullptr, *sensor_range = nullptr;
+  double max_time_v = 0, replan_period_v = 0, budget_ms_v = 0, ms_per_check_v = 0, horizon_v = 0, sensor_range_v = 0;
+
+  /// The mission to fly: the file, with the flags given applied.
+  MissionFile load() const {
+    MissionFile m = mission.empty() ? default_mission() : read_mission_file(mission);
+    SimConfig& s = m.sim;
+    if (max_time->count()) s.max_time = max_time_v;
+    if (replan_period->count()) s.mission.replan_period = replan_period_v;
+    if (budget_ms->count()) s.mission.budget_ms = budget_ms_v;
+    if (ms_per_check->count()) s.mission.work.ms_per_check = ms_per_check_v;
+    if (horizon->count()) s.mission.window_size = VecX::Constant(2, horizon_v);
+    if (sensor_range->count()) s.sensor.range = sensor_range_v;
+    return m;
+  }
+  void apply(MissionComparison& c) const {
+    c.mission = load();
+    if (lattice_opt->count()) c.lattice = lattice;
+    if (slower_opt->count()) c.slower_families = slower_families;
+  }
+};
+
+void mission_options(CLI::App* c, MissionFlags& m, MissionComparison& comparison) {
+  c->add_option("--mission", m.mission, "mission file every planner flies (default: data/missions/default.yaml, "
+                                        "what canopy fly flies)");
+  m.lattice_opt = c->add_option("--lattice", m.lattice,
+                                "fly this lattice (build config or file) instead of the mission's lattices");
+  m.slower_opt = c->add_option("--slower-family", m.slower_families,
+                               "lattice of a slower family after the first; repeat for more (default: the mission's)");
+  c->add_option("--baseline-levels", comparison.baseline_levels, "input-sampling baselines: n (2n+1 inputs per axis)")
       ->capture_default_str();
-  c->add_option("--horizon", m.horizon, "local window side [m]")->capture_default_str();
-  c->add_option("--sensor-range", m.sensor_range, "sensor range [m]")->capture_default_str();
+  c->add_option("--planners", comparison.planners,
+                "run only these planners (names as in runs.csv, e.g. adaptive input-sampling-3x3); default all");
+  m.max_time = c->add_option("--max-time", m.max_time_v, "mission time limit [s] (default: the mission's)");
+  m.replan_period = c->add_option("--replan-period", m.replan_period_v,
+                                  "replan period = planning latency [s] (default: the mission's)");
+  m.budget_ms = c->add_option("--budget-ms", m.budget_ms_v, "planning budget per replan [ms] (default: the mission's)");
+  m.ms_per_check = c->add_option("--ms-per-check", m.ms_per_check_v,
+                                 "work timing: stated cost of one collision check [ms] (default: the mission's)");
+  m.horizon = c->add_option("--horizon", m.horizon_v, "local window side [m] (default: the mission's)");
+  m.sensor_range = c->add_option("--sensor-range", m.sensor_range_v, "sensor range [m] (default: the mission's)");
+}
+
+void add_dispersion_sweep(CLI::App* b) {
+  auto f = std::make_shared<CommonFlags>();
+  auto p = std::make_shared<DispersionSweepParams>();
+  auto* c = common(b->add_subcommand("dispersion-sweep",
+                                     "the paper's Figure 2: every family member on the same random obstacle maps"),
+                   *f, p->first_seed, p->threads);
+  c->add_option("--maps", p->maps, "number of maps")->capture_default_str();
+  c->add_option("--lattice", p->lattice, "build config (.yaml, built once and cached) or lattice file")
+      ->default_str("data/lattices/fig2.yaml");
+  c->add_option("--obstacles", p->obstacles, "obstacles per map")->capture_default_str();
+  c->add_option("--size-min", p->size_min, "smallest obstacle side [m]")->capture_default_str();
+  c->add_option("--size-max", p->size_max, "largest obstacle side [m]")->capture_default_str();
+  c->add_option("--spacing", p->spacing, "least gap between obstacles [m]")->capture_default_str();
+  c->add_flag("--cylinders", p->cylinders, "cylinders (diameter = size) instead of boxes");
+  c->add_option("--goal-tol", p->goal_tolerance, "goal radius [m]")->capture_default_str();
+  c->add_option("--resolution", p->resolution, "map resolution [m]")->capture_default_str();
+  c->add_option("--robot-radius", p->robot_radius, "robot radius [m]")->capture_default_str();
+  c->add_option("--work-budget", p->work_budget, "work units (collision-check equivalents) per plan")
+      ->capture_default_str();
+  c->add_flag("--lazy", [p](std::int64_t) { p->check = CheckMode::lazy; }, "lazy collision checking");
+  c->callback([f, p] {
+    p->validate();
+    create_output_dir(f->out_dir);
+    LatticeProvider lattices = cli_lattice_provider(f->quiet);
+    finish(dispersion_sweep_output(run_dispersion_sweep(*p, lattices, progress_printer(f->quiet))), *f);
+  });
+}
+
+void add_speed(CLI::App* b) {
+  auto f = std::make_shared<CommonFlags>();
+  auto p = std::make_shared<SpeedParams>();
+  auto repeats = std::make_shared<int>(0);
+  auto* c = common(b->add_subcommand("speed", "the micro-benchmarks (BVP, lattice build, single plans, replanning "
+                                              "step) in one table"),
+                   *f, p->first_seed, p->threads);
+  auto* seeds = c->add_option("--seeds", *repeats, "repetitions per benchmark (default: each benchmark's own)");
+  c->add_option("--lattice", p->lattice, "lattice of the plan and replanning benchmarks (build config or file)")
+      ->default_str("data/lattices/fig2.yaml");
+  c->add_option("--reference-dir", p->reference_dir,
+                "directory with the authors' trees_dispersion_0.6.yaml (a generated forest when absent)");
+  c->add_option("--small-config", p->small_config, "config of the lattice-build benchmark")
+      ->default_str("data/lattices/test2d.yaml");
+  c->callback([f, p, repeats, seeds] {
+    if (seeds->count()) p->repeats = *repeats;
+    p->validate();
+    create_output_dir(f->out_dir);
+    LatticeProvider lattices = cli_lattice_provider(f->quiet);
+    finish(speed_output(run_speed(*p, lattices, progress_printer(f->quiet))), *f);
+  });
+}
+
+void add_forest_mission(CLI::App* b) {
+  auto f = std::make_shared<CommonFlags>();
+  auto p = std::make_shared<ForestMissionParams>();
+  auto m = std::make_shared<MissionFlags>();
+  struct WorldFlags {
+    std::string config;
+    double length = 100, width = 20;
+  };
+  auto w = std::make_shared<WorldFlags>();
+  auto* c = common(b->add_subcommand("forest-mission", "the paper's Figure 5: sparse-to-dense forest missions, "
+                                                       "adaptive planner against the input-sampling baseline"),
+                   *f, p->first_seed, p->threads);
+  c->add_option("--seeds", p->seeds, "number of forests")->capture_default_str();
+  auto* world = c->add_option("--world", w->config,
+                              "forest generator config (e.g. data/worlds/forest_authors_clutter.yaml; its seed is "
+                              "replaced per run); default: the built-in corridor-calibrated forest");
+  c->add_option("--length", w->length, "built-in forest: length [m]")->capture_default_str()->excludes(world);
+  c->add_option("--width", w->width, "built-in forest: width [m]")->capture_default_str()->excludes(world);
+  mission_options(c, *m, p->comparison);
+  c->callback([f, p, m, w] {
+    if (!w->config.empty()) {
+      p->world = read_forest_world(w->config);
+      p->world_name = w->config;
+    } else {
+      p->world = corridor_forest(w->length, w->width);
+    }
+    m->apply(p->comparison);
+    p->validate();
+    create_output_dir(f->out_dir);
+    LatticeProvider lattices = cli_lattice_provider(f->quiet);
+    finish(forest_mission_output(run_forest_mission(*p, lattices, progress_printer(f->quiet))), *f);
+  });
+}
+
+void add_density_sweep(CLI::App* b) {
+  auto f = std::make_shared<CommonFlags>();
+  auto p = std::make_shared<DensitySweepParams>();
+  auto m = std::make_shared<MissionFlags>();
+  auto* c = common(b->add_subcommand("density-sweep", "success rate and mean speed against forest density for "
+                                                      "every planner"),
+                   *f, p->first_seed, p->threads);
+  c->add_option("--seeds", p->seeds, "forests per density")->capture_default_str();
+  c->add_option("--densities", p->densities, "use only the first N densities (sparse first)");
+  auto* corridors = c->add_option("--corridors", p->corridors, "average corridor widths [m], sparse to dense");
+  c->add_option("--trees-per-m2", p->tree_densities,
+                "tree densities [trees/m^2], sparse to dense (instead of --corridors)")
+      ->excludes(corridors);
+  c->add_option("--length", p->length, "forest length [m]")->capture_default_str();
+  c->add_option("--width", p->width, "forest width [m]")->capture_default_str();
+  mission_options(c, *m, p->comparison);
+  c->callback([f, p, m] {
+    m->apply(p->comparison);
+    p->validate();
+    create_output_dir(f->out_dir);
+    LatticeProvider lattices = cli_lattice_provider(f->quiet);
+    finish(density_sweep_output(run_density_sweep(*p, lattices, progress_printer(f->quiet))), *f);
+  });
 }
 
 const Registration reg("bench", [](CLI::App& app) {
   auto* b = app.add_subcommand("bench", "experiment suites: dispersion-sweep, forest-mission, density-sweep, speed");
   b->require_subcommand(1);
-
-  {
-    auto o = std::make_shared<SuiteOptions>();
-    auto p = std::make_shared<bench::DispersionSweepParams>();
-    auto* c = common(b->add_subcommand("dispersion-sweep",
-                                       "the paper's Figure 2: every family member on the same random obstacle maps"),
-                     *o, "--maps", "number of maps (default 100)");
-    c->add_option("--lattice", o->lattice, "build config (.yaml, built in memory) or lattice file")
-        ->default_str(p->default_lattice);
-    c->add_option("--obstacles", p->obstacles, "obstacles per map")->capture_default_str();
-    c->add_option("--size-min", p->size_min, "smallest obstacle side [m]")->capture_default_str();
-    c->add_option("--size-max", p->size_max, "largest obstacle side [m]")->capture_default_str();
-    c->add_option("--spacing", p->spacing, "least gap between obstacles [m]")->capture_default_str();
-    c->add_flag("--cylinders", p->cylinders, "cylinders (diameter = size) instead of boxes");
-    c->add_option("--goal-tol", p->goal_tolerance, "goal radius [m]")->capture_default_str();
-    c->add_option("--resolution", p->resolution, "map resolution [m]")->capture_default_str();
-    c->add_option("--robot-radius", p->robot_radius, "robot radius [m]")->capture_default_str();
-    c->add_option("--work-budget", p->work_budget, "collision checks per plan")->capture_default_str();
-    c->add_flag("--lazy", p->lazy, "lazy collision checking");
-    c->callback([o, p] {
-      prepare(*o);
-      exit_code() = bench::run_dispersion_sweep(*o, *p);
-    });
-  }
-  {
-    auto o = std::make_shared<SuiteOptions>();
-    auto p = std::make_shared<bench::SpeedParams>();
-    auto* c = common(b->add_subcommand("speed", "the micro-benchmarks (BVP, lattice build, single plans, replanning "
-                                                "step) in one table"),
-                     *o, "--seeds", "repetitions per benchmark (default: each benchmark's own)");
-    c->add_option("--lattice", o->lattice, "lattice of the plan and replanning benchmarks (build config or file)")
-        ->default_str("data/lattices/fig2.yaml");
-    c->add_option("--reference-dir", p->reference_dir,
-                  "directory with the authors' trees_dispersion_0.6.yaml (skipped with a note when absent)");
-    c->add_option("--small-config", p->small_config, "config of the lattice-build benchmark")->capture_default_str();
-    c->callback([o, p] {
-      prepare(*o);
-      exit_code() = bench::run_speed(*o, *p);
-    });
-  }
-  {
-    auto o = std::make_shared<SuiteOptions>();
-    auto p = std::make_shared<bench::ForestMissionParams>();
-    auto* c = common(b->add_subcommand("forest-mission", "the paper's Figure 5: sparse-to-dense forest missions, "
-                                                         "adaptive planner against the input-sampling baseline"),
-                     *o, "--seeds", "number of forests (default 20)");
-    c->add_option("--lattice", o->lattice, "build config (.yaml) or lattice file")->default_str(p->default_lattice);
-    c->add_option("--length", p->length, "forest length [m]")->capture_default_str();
-    c->add_option("--width", p->width, "forest width [m]")->capture_default_str();
-    c->add_option("--baseline-levels", p->baseline_levels, "input-sampling baselines: n (2n+1 inputs per axis)")
-        ->capture_default_str();
-    c->add_option("--slower-family", p->slower_families,
-                  "lattice (file or build config) of a slower family; repeat for more. Adds the planner "
-                  "adaptive-families: the main lattice's family, then these");
-    c->add_option("--planners", p->planners,
-                  "run only these planners (names as in runs.csv, e.g. adaptive input-sampling-3x3); default all");
-    mission_options(c, p->mission);
-    c->callback([o, p] {
-      prepare(*o);
-      exit_code() = bench::run_forest_mission(*o, *p);
-    });
-  }
-  {
-    auto o = std::make_shared<SuiteOptions>();
-    auto p = std::make_shared<bench::DensitySweepParams>();
-    auto* c = common(b->add_subcommand("density-sweep", "success rate and mean speed against forest density for "
-                                                        "every planner"),
-                     *o, "--seeds", "forests per density (default 20)");
-    c->add_option("--lattice", o->lattice, "build config (.yaml) or lattice file")->default_str(p->default_lattice);
-    c->add_option("--densities", p->densities, "use only the first N densities (sparse first)");
-    auto* corridors = c->add_option("--corridors", p->corridors, "average corridor widths [m], sparse to dense");
-    c->add_option("--trees-per-m2", p->tree_densities,
-                  "tree densities [trees/m^2], sparse to dense (instead of --corridors)")
-        ->excludes(corridors);
-    c->add_option("--length", p->length, "forest length [m]")->capture_default_str();
-    c->add_option("--baseline-levels", p->baseline_levels, "input-sampling baselines: n (2n+1 inputs per axis)")
-        ->capture_default_str();
-    c->add_option("--slower-family", p->slower_families,
-                  "lattice (file or build config) of a slower family; repeat for more. Adds the planner "
-                  "adaptive-families: the main lattice's family, then these");
-    c->add_option("--planners", p->planners,
-                  "run only these planners (names as in runs.csv, e.g. adaptive input-sampling-3x3); default all");
-    mission_options(c, p->mission);
-    c->callback([o, p] {
-      prepare(*o);
-      exit_code() = bench::run_density_sweep(*o, *p);
-    });
-  }
+  add_dispersion_sweep(b);
+  add_speed(b);
+  add_forest_mission(b);
+  add_density_sweep(b);
 });
 
 }  // namespace

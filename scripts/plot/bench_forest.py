@@ -20,6 +20,10 @@ def main(data_path, out_path):
     with open(data_path) as f:
         d = json.load(f)
     s = d["setup"]
+    # Density regions along x (older summaries: two halves given by their corridor widths).
+    regions = s.get("regions") or [
+        {"x_min": 0, "x_max": s["length"] / 2, "target": f"sparse: corridor {s['sparse_corridor']} m"},
+        {"x_min": s["length"] / 2, "x_max": s["length"], "target": f"dense: corridor {s['dense_corridor']} m"}]
     t = np.array(d["time"])
     planners = d["planners"]
     fig = plt.figure(figsize=(15, 10))
@@ -31,9 +35,10 @@ def main(data_path, out_path):
     x0, y0, x1, y1 = ex["bounds"]
     for tr in ex["trees"]:
         ax.add_patch(Circle((tr[0], tr[1]), tr[2], color="0.35"))
-    ax.axvline(s["length"] / 2, color="0.6", ls="--", lw=1)
-    ax.text(s["length"] / 4, y1 + 0.3, f"sparse: corridor {s['sparse_corridor']} m", ha="center", fontsize=9)
-    ax.text(3 * s["length"] / 4, y1 + 0.3, f"dense: corridor {s['dense_corridor']} m", ha="center", fontsize=9)
+    for i, r in enumerate(regions):
+        if i:
+            ax.axvline(r["x_min"], color="0.6", ls="--", lw=1)
+        ax.text((r["x_min"] + r["x_max"]) / 2, y1 + 0.3, r["target"], ha="center", fontsize=9)
     for i, p in enumerate(ex["paths"]):
         xy = np.array(p["path"]) if p["path"] else np.zeros((0, 3))
         if len(xy):
@@ -90,8 +95,8 @@ def main(data_path, out_path):
         for j, run in enumerate(p["dispersion_vs_x"]):
             ax_x.plot(run["x"], run["dispersion"], color=f"C{i}", alpha=0.25, lw=0.8,
                       label=f"{p['name']}, one line per seed" if j == 0 else None)
-    ax_x.axvline(s["length"] / 2, color="0.6", ls="--", lw=1)
-    ax_x.text(s["length"] / 2, ax_x.get_ylim()[1], " sparse | dense ", ha="center", va="bottom", fontsize=8)
+    for r in regions[1:]:
+        ax_x.axvline(r["x_min"], color="0.6", ls="--", lw=1)
     for ax, xl, title in [(ax_t, "mission time [s]", "dispersion of the graph in use over time"),
                           (ax_x, "robot x position [m]", "dispersion against position along the forest")]:
         ax.set_xlabel(xl)

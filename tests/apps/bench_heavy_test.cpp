@@ -1,7 +1,9 @@
 // Reduced forms of the `canopy bench` experiment suites: they run the canopy binary on few
 // maps / seeds with the small test lattice and check the structure of runs.csv and the
-// invariants of the results (success rates in [0, 1], costs and mission times only for
-// successful runs, monotone family ordering, determinism). The full runs are benchmarks.
+// invariants of the results (the success rates of summary.json are those of runs.csv, costs
+// and mission times only for successful runs, monotone family ordering, determinism). The
+// suites themselves are tested as library functions in tests/experiments; the full runs are
+// benchmarks.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -28,7 +30,12 @@ namespace fs = std::filesystem;
 const std::string kLattice = CANOPY_SOURCE_DIR "/data/lattices/test2d.yaml";
 
 using canopy::test::CmdResult;
-CmdResult canopy(const std::string& args) { return canopy::test::run_canopy(args); }
+CmdResult canopy(const std::string& args) {
+  // Lattice builds are cached in the build tree, not in the user's cache.
+  static const bool cache_set = ::setenv("CANOPY_CACHE_DIR", CANOPY_BINARY_DIR "/lattice-cache", 1) == 0;
+  EXPECT_TRUE(cache_set);
+  return canopy::test::run_canopy(args);
+}
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("canopy_bench_test_" + std::to_string(::getpid()) + "_" + name);
@@ -115,21 +122,29 @@ void expect_common_structure(const Table& t) {
   }
 }
 
-/// Success rate per planner, each in [0, 1].
-std::map<std::string, double> success_rates(const Table& t) {
+/// Success rate per planner (and per value of `by`, when given) counted from the rows.
+std::map<std::string, double> success_rates(const Table& t, const std::string& by = "") {
   std::map<std::string, std::pair<int, int>> c;
   for (const auto& r : t.rows) {
-    auto& [ok, n] = c[r.at("planner")];
+    auto& [ok, n] = c[r.at("planner") + (by.empty() ? "" : "@" + r.at(by))];
     ok += r.at("success") == "true";
     ++n;
   }
   std::map<std::string, double> out;
-  for (const auto& [name, v] : c) {
-    out[name] = static_cast<double>(v.first) / v.second;
-    EXPECT_GE(out[name], 0.0);
-    EXPECT_LE(out[name], 1.0);
-  }
+  for (const auto& [name, v] : c) out[name] = static_cast<double>(v.first) / v.second;
   return out;
+}
+
+/// The success rates of summary.json's `entries` (keyed by `name_key`) are those of runs.csv.
+void expect_summary_rates(const Table& t, const nlohmann::json& entries, const std::string& name_key,
+                          const std::string& prefix = "") {
+  const auto rates = success_rates(t);
+  ASSERT_EQ(entries.size(), rates.size());
+  for (const auto& e : entries) {
+    const std::string name = prefix + (e[name_key].is_string() ? e[name_key].get<std::string>() : e[name_key].dump());
+    ASSERT_TRUE(rates.count(name)) << name;
+    EXPECT_DOUBLE_EQ(e["success_rate"].get<double>(), rates.at(name)) << name;
+  }
 }
 
 double number(const std::string& s) {
@@ -147,6 +162,22 @@ nlohmann::json read_json(const fs::path& p) {
 bool python_has_matplotlib() {
   static const bool ok = std::system("/usr/bin/python3 -c 'import matplotlib, numpy' > /dev/null 2>&1") == 0;
   return ok;
+}
+
+/// The density sweep's success rates in summary.json, per planner and density, are those of
+/// runs.csv (`column` holds the density of a row).
+void expect_density_rates(const Table& t, const nlohmann::json& s, const std::string& column) {
+  const auto rates = success_rates(t, column);
+  const auto& targets = s["targets"];
+  ASSERT_EQ(rates.size(), s["planners"].size() * targets.size());
+  for (const auto& p : s["planners"]) {
+    ASSERT_EQ(p["success_rate"].size(), targets.size());
+    for (std::size_t d = 0; d < targets.size(); ++d) {
+      const std::string key = p["name"].get<std::string>() + "@" + fmt::format("{:.6g}", targets[d].get<double>());
+      ASSERT_TRUE(rates.count(key)) << key;
+      EXPECT_DOUBLE_EQ(p["success_rate"][d].get<double>(), rates.at(key)) << key;
+    }
+  }
 }
 
 std::string dispersion_args(const fs::path& dir, int maps) {
@@ -199,13 +230,11 @@ TEST(BenchDispersionSweep, RunsCsvStructureAndInvariants) {
     prev = d;
   }
   for (const auto& [name, seeds] : seeds_of) EXPECT_EQ(seeds.size(), 4u) << name;
-  success_rates(t);
 
   const auto s = read_json(dir / "summary.json");
   ASSERT_EQ(s["members"].size(), 4u);
+  expect_summary_rates(t, s["members"], "vertices", "lattice-");
   for (const auto& m : s["members"]) {
-    EXPECT_GE(m["success_rate"].get<double>(), 0.0);
-    EXPECT_LE(m["success_rate"].get<double>(), 1.0);
     // Cost statistics count only the successful runs.
     EXPECT_EQ(m["cost"]["n"].get<double>(), std::round(m["success_rate"].get<double>() * 4));
   }
@@ -252,6 +281,16 @@ TEST(BenchCommand, RejectsBadInput) {
   EXPECT_EQ(canopy("bench dispersion-sweep --maps 1").code, 2);  // -o is required
   EXPECT_EQ(canopy("bench density-sweep --quiet --lattice " + kLattice + " --corridors 3 -2 --seeds 1 -o " + dir.string()).code,
             2);
+  // A count of zero is rejected, never read as "the full size".
+  const CmdResult seeds0 = canopy("bench forest-mission --quiet --lattice " + kLattice + " --seeds 0 -o " + dir.string());
+  EXPECT_EQ(seeds0.code, 2);
+  EXPECT_NE(seeds0.output.find("forest-mission: seeds must be >= 1, got 0"), std::string::npos) << seeds0.output;
+  const CmdResult maps0 = canopy("bench dispersion-sweep --quiet --lattice " + kLattice + " --maps 0 -o " + dir.string());
+  EXPECT_EQ(maps0.code, 2);
+  EXPECT_NE(maps0.output.find("dispersion-sweep: maps must be >= 1, got 0"), std::string::npos) << maps0.output;
+  EXPECT_EQ(canopy("bench density-sweep --quiet --lattice " + kLattice + " --seeds 0 -o " + dir.string()).code, 2);
+  EXPECT_EQ(canopy("bench speed --quiet --lattice " + kLattice + " --seeds 0 -o " + dir.string()).code, 2);
+  EXPECT_EQ(canopy("bench forest-mission --quiet --lattice " + kLattice + " --threads -1 -o " + dir.string()).code, 2);
   fs::remove_all(dir);
 }
 
@@ -283,9 +322,15 @@ TEST(BenchForestMission, RunsCsvStructureAndInvariants) {
     EXPECT_GE(number(row.at("replans")), 1.0);
   }
   EXPECT_EQ(planners, (std::set<std::string>{"adaptive", "input-sampling-3x3"}));
-  success_rates(t);
   const auto s = read_json(dir / "summary.json");
   ASSERT_EQ(s["planners"].size(), 2u);
+  expect_summary_rates(t, s["planners"], "name");
+  // Every setting but the lattice is the default mission's (what `canopy fly` flies).
+  EXPECT_NE(s["mission"].get<std::string>().find("missions/default.yaml"), std::string::npos) << s["mission"];
+  EXPECT_EQ(s["setup"]["robot_radius"], 0.25);
+  EXPECT_EQ(s["setup"]["budget_ms"], 100);
+  EXPECT_EQ(s["setup"]["max_time"], 40);  // --max-time overrides the mission's
+  EXPECT_EQ(s["lattices"], nlohmann::json::array({kLattice}));
   for (const auto& p : s["planners"]) {
     EXPECT_EQ(p["distance"]["median"].size(), s["time"].size());
     // The distance to the goal starts at the start's distance.
@@ -294,22 +339,22 @@ TEST(BenchForestMission, RunsCsvStructureAndInvariants) {
   fs::remove_all(dir);
 }
 
-// --slower-family adds the planner adaptive-families (the main family, then the slower ones);
-// --planners runs only the named planners, in the suite's order.
+// --slower-family puts a slower family after the main one in the adaptive planner; --planners
+// runs only the named planners, in the suite's order.
 TEST(BenchForestMission, SlowerFamiliesAndPlannerSelection) {
   const fs::path dir = fresh_dir("forest_fam");
   // A slower copy of the test lattice: half its speed limit.
   const fs::path slow = dir / "test2d_slow.yaml";
   ASSERT_TRUE(write_test_config_with(slow, "vmax: 3", "vmax: 1.5"));
   const CmdResult r = canopy("bench forest-mission --quiet --no-figures --lattice " + kLattice + " --slower-family " +
-                             slow.string() + " --planners input-sampling-3x3 adaptive-families" +
+                             slow.string() + " --planners input-sampling-3x3 adaptive" +
                              " --seeds 2 --length 24 --width 12 --max-time 40 -o " + dir.string() + "/out");
   ASSERT_EQ(r.code, 0) << r.output;
   const Table t = read_csv(dir / "out" / "runs.csv");
   expect_common_structure(t);
   ASSERT_EQ(t.rows.size(), 4u);  // 2 forests x 2 planners
-  // The suite's order (adaptive-families before the baseline), not the order asked for.
-  EXPECT_EQ(t.rows[0].at("planner"), "adaptive-families");
+  // The suite's order (adaptive before the baseline), not the order asked for.
+  EXPECT_EQ(t.rows[0].at("planner"), "adaptive");
   EXPECT_EQ(t.rows[1].at("planner"), "input-sampling-3x3");
   for (const auto& row : t.rows) {
     EXPECT_NE(row.at("outcome"), "error") << row.at("message");
@@ -317,7 +362,49 @@ TEST(BenchForestMission, SlowerFamiliesAndPlannerSelection) {
   }
   const auto s = read_json(dir / "out" / "summary.json");
   ASSERT_EQ(s["slower_families"].size(), 1u);
-  EXPECT_EQ(s["planners"].size(), 2u);
+  ASSERT_EQ(s["planners"].size(), 2u);
+  EXPECT_EQ(s["planners"][0]["lattices"], nlohmann::json::array({kLattice, slow.string()}));
+  expect_summary_rates(t, s["planners"], "name");
+  fs::remove_all(dir);
+}
+
+// --world flies a forest generator config (its seed replaced per run) instead of the built-in
+// corridor-calibrated forest; --length/--width belong to the built-in one.
+TEST(BenchForestMission, WorldFromAGeneratorConfig) {
+  const fs::path dir = fresh_dir("forest_world");
+  fs::create_directories(dir);
+  const fs::path world = dir / "small_clutter.yaml";
+  std::ofstream(world) << "generator: forest\ndim: 2\nbounds: {lower: [0, 0], upper: [24, 12]}\nseed: 1\n"
+                          "placement: hard_core\nmin_gap: 0.7\nradius: {mean: 0.5, stddev: 0, min: 0.5, max: 0.5}\n"
+                          "regions:\n  - {x_min: 0, x_max: 12, density: {corridor_width: 8}}\n"
+                          "  - {x_min: 12, x_max: 24, density: {trees_per_m2: 0.06}}\n"
+                          "start: [2, 6]\ngoal: [22, 6]\nclear_radius: 2\n";
+  const CmdResult r = canopy("bench forest-mission --quiet --no-figures --lattice " + kLattice + " --world " +
+                             world.string() + " --seeds 2 --max-time 40 -o " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Table t = read_csv(dir / "out" / "runs.csv");
+  expect_common_structure(t);
+  ASSERT_EQ(t.rows.size(), 4u);
+  std::set<std::string> seeds;
+  for (const auto& row : t.rows) {
+    seeds.insert(row.at("seed"));
+    EXPECT_NE(row.at("outcome"), "collision");
+    EXPECT_NE(row.at("outcome"), "error") << row.at("message");
+    EXPECT_GT(number(row.at("trees")), 5.0);
+  }
+  EXPECT_EQ(seeds, (std::set<std::string>{"1", "2"}));
+  const auto s = read_json(dir / "out" / "summary.json");
+  EXPECT_EQ(s["world"], world.string());
+  ASSERT_EQ(s["setup"]["regions"].size(), 2u);
+  EXPECT_EQ(s["setup"]["regions"][1]["target"], "0.06 trees/m²");
+  // Drawn at the density asked for (half a tree in 12 m x 12 m either way).
+  EXPECT_NEAR(s["setup"]["regions"][1]["trees_per_m2_measured"].get<double>(), 0.06, 0.5 / 144 + 1e-9);
+  EXPECT_EQ(s["setup"]["length"], 24);
+  expect_summary_rates(t, s["planners"], "name");
+  EXPECT_EQ(canopy("bench forest-mission --quiet --lattice " + kLattice + " --world " + world.string() +
+                   " --length 30 --seeds 1 -o " + (dir / "out2").string())
+                .code,
+            2);
   fs::remove_all(dir);
 }
 
@@ -346,15 +433,8 @@ TEST(BenchDensitySweep, RunsCsvStructureAndInvariants) {
   }
   EXPECT_EQ(planners, (std::set<std::string>{"adaptive", "lattice-8", "lattice-16", "lattice-32", "lattice-64",
                                               "input-sampling-3x3", "input-sampling-5x5"}));
-  success_rates(t);
   const auto s = read_json(dir / "summary.json");
-  for (const auto& p : s["planners"]) {
-    ASSERT_EQ(p["success_rate"].size(), 2u);
-    for (const auto& v : p["success_rate"]) {
-      EXPECT_GE(v.get<double>(), 0.0);
-      EXPECT_LE(v.get<double>(), 1.0);
-    }
-  }
+  expect_density_rates(t, s, "corridor_target");
   fs::remove_all(dir);
 }
 
@@ -386,8 +466,8 @@ TEST(BenchDensitySweep, ByTreeDensity) {
     }
   }
   EXPECT_EQ(per_target, (std::map<double, int>{{0.02, 6}, {0.1, 6}}));
-  success_rates(t);
   const auto s = read_json(dir / "summary.json");
+  expect_density_rates(t, s, "density_target");
   EXPECT_EQ(s["axis"], "trees_per_m2");
   EXPECT_EQ(s["targets"], nlohmann::json::array({0.02, 0.1}));
   EXPECT_FALSE(s.contains("corridors"));
@@ -413,6 +493,15 @@ TEST(BenchSpeed, OneTableOfEveryBenchmark) {
                         "replan.step"})
     EXPECT_TRUE(benches.count(b)) << b;
   EXPECT_NE(r.output.find("bvp.solve"), std::string::npos);
+  // The summary's runs and solved counts are those of runs.csv.
+  const auto s = read_json(dir / "summary.json");
+  for (const auto& row : s["rows"]) {
+    int runs = 0, solved = 0;
+    for (const auto& r2 : t.rows)
+      if (r2.at("planner") == row["benchmark"].get<std::string>()) ++runs, solved += r2.at("success") == "true";
+    EXPECT_EQ(row["runs"].get<int>(), runs) << row["benchmark"];
+    EXPECT_EQ(row["solved"].get<int>(), solved) << row["benchmark"];
+  }
   fs::remove_all(dir);
 }
 

@@ -78,6 +78,8 @@ void make_fixtures() {
     write(d / "not_a_lattice.lattice", "this is not a lattice file\n");
     write(d / "bad_config.yaml", "dim: 4\norder: 3\nvmax: 3\namax: 3\nrho: 10\npmax: 1\nsamples: 100\nmax_vertices: 4\n");
     write(d / "bad_generator.yaml", "kind: volcano\n");
+    write(d / "field_generator.yaml", "generator: obstacle_field\ndim: 2\nbounds: {lower: [0, 0], upper: [20, 20]}\n"
+                                      "count: 3\nstart: [2, 2]\ngoal: [18, 18]\n");
     write(d / "bad_mission.yaml", "planner: adaptive\nbudget_ms: 500\nreplan_period: 0.25\n");
     write(d / "unknown_key_mission.yaml", "planner: adaptive\nspeed: 3\n");
     write(d / "world_nostart.yaml", "format: canopy_world\ndim: 2\nbounds: {lower: [0, 0], upper: [10, 5]}\n");
@@ -207,14 +209,30 @@ std::vector<Case> cases() {
       {"bench_dispersion_3d", "bench dispersion-sweep -o " + f("bench") + " --lattice " + f("tiny3d.yaml"), 2,
        "dispersion-sweep needs a 2D lattice"},
       {"bench_lattice_missing", "bench dispersion-sweep -o " + f("bench") + " --lattice " + f("missing.lattice"), 2,
-       f("missing.lattice") + ": no such file"},
+       f("missing.lattice") + ": no such lattice file or build config"},
       {"bench_output_dir", "bench dispersion-sweep -o " + f("map.yaml") + " --lattice " + lat, 2,
        "bench: cannot create the output directory " + f("map.yaml")},
       {"bench_corridors", "bench density-sweep -o " + f("bench") + " --lattice " + lat + " --corridors -1", 2,
        "density-sweep: corridor widths must be positive and finite, got -1"},
       {"bench_planners_unknown",
        "bench forest-mission -o " + f("bench") + " --lattice " + lat + " --planners adaptive nope --seeds 1", 2,
-       "bench: --planners: no planner 'nope' here (known: adaptive, input-sampling-3x3)"},
+       "forest-mission: planners: no planner 'nope' here (known: adaptive, input-sampling-3x3)"},
+      {"bench_seeds_zero", "bench forest-mission -o " + f("bench") + " --lattice " + lat + " --seeds 0", 2,
+       "forest-mission: seeds must be >= 1, got 0"},
+      {"bench_maps_zero", "bench dispersion-sweep -o " + f("bench") + " --lattice " + lat + " --maps 0", 2,
+       "dispersion-sweep: maps must be >= 1, got 0"},
+      {"bench_repeats_zero", "bench speed -o " + f("bench") + " --lattice " + lat + " --seeds 0", 2,
+       "speed: repeats must be >= 1, got 0"},
+      {"bench_threads_negative", "bench density-sweep -o " + f("bench") + " --lattice " + lat + " --threads -2", 2,
+       "density-sweep: threads must be >= 0 (0: all cores), got -2"},
+      {"bench_world_not_forest", "bench forest-mission -o " + f("bench") + " --lattice " + lat + " --world " +
+       f("field_generator.yaml"), 2, f("field_generator.yaml") + ": generator: forest-mission flies forests, not obstacle_field"},
+      {"bench_world_and_length", "bench forest-mission -o " + f("bench") + " --lattice " + lat + " --world " +
+       f("field_generator.yaml") + " --length 50", 2, "--world excludes --length"},
+      {"bench_mission_malformed", "bench forest-mission -o " + f("bench") + " --mission " + f("bad_mission.yaml"), 2,
+       f("bad_mission.yaml") + ": budget_ms: must not exceed the replan period"},
+      {"bench_budget_over_period", "bench density-sweep -o " + f("bench") + " --lattice " + lat + " --budget-ms 400", 2,
+       "mission: budget_ms must not exceed the replan period (the planning latency)"},
       {"bench_slower_family_dim",
        "bench forest-mission -o " + f("bench") + " --lattice " + lat + " --slower-family " + f("tiny3d.yaml"), 2,
        f("tiny3d.yaml") + ": dim: slower family is 3D but the main lattice is 2D"},

@@ -1,0 +1,301 @@
+#pragma once
+/// @file The experiment suites of `canopy bench` as library functions (docs/architecture.md,
+/// "Experiment suites"). Each suite is
+///   - a params struct with `validate()` (InvalidArgument "SUITE: FIELD ...", FormatError for
+///     unusable files), whose defaults are the documented full-size experiment;
+///   - `run_SUITE(params, lattices, progress)`: runs every seeded run (TBB, `threads` workers),
+///     returns the typed runs; deterministic for any thread count (the wall-time measures
+///     aside); never prints (progress goes to the callback, lattice builds to the provider's
+///     notices);
+///   - `SUITE_output(result)`: aggregates into a SuiteOutput (the rows of runs.csv, the printed
+///     tables, summary.json and the figures' data), written by write_suite_output().
+/// Drawing the figures is the front end's job (the scripts are named in SuiteFigure).
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "canopy/experiments/lattice_provider.hpp"
+#include "canopy/experiments/tables.hpp"
+#include "canopy/map/generators.hpp"
+#include "canopy/search/planner.hpp"
+#include "canopy/sim/mission_file.hpp"
+#include "canopy/sim/simulator.hpp"
+
+namespace canopy {
+
+/// Progress of a running suite: `done` of `total` runs finished. Called from worker threads,
+/// never two calls at once.
+using SuiteProgress = std::function<void(const std::string& suite, std::size_t done, std::size_t total)>;
+
+/// A figure's data and the plotting script (scripts/plot/SCRIPT.py) that draws it.
+struct SuiteFigure {
+  std::string name;    ///< NAME.json / NAME.png
+  std::string script;  ///< e.g. "bench_forest"
+  nlohmann::json data;
+};
+
+/// What a suite hands to a front end (docs/formats.md, "Experiment outputs").
+struct SuiteOutput {
+  std::string suite;
+  Table runs;                        ///< runs.csv: one row per run
+  nlohmann::json summary;            ///< summary.json: the setup and the aggregates
+  std::string text;                  ///< table.md: a header line, the aggregate tables, warnings
+  std::vector<SuiteFigure> figures;  ///< figure data (NAME.json)
+  /// Runs that show a defect: collisions, simulations that threw, accepted plans that failed
+  /// verify_plan. A suite with defects has failed (the command exits 1).
+  std::size_t defects = 0;
+  std::vector<std::string> defect_messages;  ///< one line per defect, for people
+};
+
+/// Writes DIR/runs.csv, DIR/summary.json, DIR/table.md and DIR/NAME.json for every figure
+/// (DIR must exist); throws Error naming the file that cannot be written.
+void write_suite_output(const SuiteOutput& output, const std::filesystem::path& dir);
+
+/// The default mission of `canopy fly` (data_file("missions/default.yaml")), read with
+/// read_mission_file: what the mission suites fly unless told otherwise.
+MissionFile default_mission();
+
+// ---------------------------------------------------------------------------------------------
+// The planners of a mission suite
+
+/// One planner of a comparison: its name in runs.csv and its specification.
+struct NamedPlanner {
+  std::string name;  ///< "adaptive", "lattice-K", "input-sampling-NxN"
+  PlannerSpec spec;
+  double dispersion = kInf;  ///< lattice-K: the member's dispersion [cost units]
+};
+
+/// Which planners a mission suite compares; every one is derived from `mission.planner`, so
+/// they fly the same families, limits and baseline spec.
+struct MissionComparison {
+  /// What every planner flies; unset: default_mission(), exactly what `canopy fly` flies.
+  std::optional<MissionFile> mission;
+  /// Replaces the mission's lattices by this one (followed by `slower_families`, if set).
+  std::optional<std::string> lattice;
+  /// The families after the first; unset: the mission's own (none when `lattice` is set).
+  std::optional<std::vector<std::string>> slower_families;
+  /// Input-sampling baselines: n -> "input-sampling-(2n+1)x(2n+1)", the mission's baseline
+  /// spec with levels = n.
+  std::vector<int> baseline_levels{1};
+  bool fixed_members = false;         ///< also "lattice-K" for every member K of the first lattice's family
+  std::vector<std::string> planners;  ///< run only these (names as above), in the suite's order; empty: all
+  /// Throws InvalidArgument naming `suite` and the field: no lattice, levels < 1, a planner
+  /// name that no planner of this comparison can have (checked before any lattice is loaded).
+  void validate(const std::string& suite) const;
+  /// `mission`, or default_mission() when unset.
+  MissionFile resolved_mission() const;
+  /// The mission's planner spec (kind adaptive) with `lattice` / `slower_families` applied.
+  PlannerSpec adaptive_spec(const MissionFile& mission) const;
+};
+
+/// The planners of `c` flying `mission` (c.resolved_mission()) in the suite's order: "adaptive" (adaptive_spec()), then with
+/// fixed_members "lattice-K" (kind lattice, the first lattice, K vertices) for each member of
+/// the first lattice's family, then "input-sampling-NxN" per baseline level (kind
+/// input_sampling; its options come from baseline_options() through the factory), restricted
+/// to `c.planners`. Throws FormatError when a family's dimension or order differs from the
+/// first lattice's, or a lattice is not `dim`-dimensional (checked from build configs before
+/// anything is built); InvalidArgument for a planner name the comparison does not have.
+std::vector<NamedPlanner> mission_planners(const MissionComparison& c, const MissionFile& mission,
+                                           LatticeProvider& lattices, int dim, const std::string& suite);
+
+/// One simulated mission of a suite.
+struct MissionRun {
+  std::size_t planner = 0;  ///< index into the suite's planners
+  std::size_t world = 0;    ///< index into the suite's worlds
+  std::uint64_t seed = 0;   ///< the world's seed
+  SimConfig config;         ///< the configuration it flew with
+  Dynamics dynamics;        ///< the planner's dynamics (its limits) at the start
+  SimResult result;
+  bool error = false;       ///< the simulation threw (message in result.message)
+};
+
+/// The missions of a suite: every planner on every world.
+struct MissionFlights {
+  MissionFile mission;  ///< as flown
+  std::vector<NamedPlanner> planners;
+  std::vector<World> worlds;
+  std::vector<std::uint64_t> seeds;  ///< of each world
+  std::vector<MissionRun> runs;      ///< world-major: runs[w * planners.size() + k]
+  const MissionRun& run(std::size_t world, std::size_t planner) const { return runs[world * planners.size() + planner]; }
+};
+
+// ---------------------------------------------------------------------------------------------
+// forest-mission: the paper's Figure 5
+
+/// The built-in corridor-calibrated world: `length` x `width` m, Poisson trunks (radius
+/// ~N(0.2, 0.05) in [0.1, 0.4] m), average corridor width `sparse_corridor` in the first half
+/// and `dense_corridor` in the second, start (2, width/2), goal (length - 2, width/2), no trunk
+/// within 2 m of either. Throws InvalidArgument for length <= 4 m or a non-positive value.
+ForestConfig corridor_forest(double length = 100, double width = 20, double sparse_corridor = 8.13,
+                             double dense_corridor = 1.91);
+
+/// A forest world of the suite from a generator config (data/worlds/*.yaml): FormatError
+/// "FILE: FIELD: PROBLEM" unless it is a 2D forest with a start and a goal.
+ForestConfig read_forest_world(const std::string& path);
+
+struct ForestMissionParams {
+  MissionComparison comparison;         ///< planners and the mission they fly
+  ForestConfig world = corridor_forest();  ///< every forest (2D, with start and goal); its seed is replaced
+  std::string world_name = "corridor-calibrated forest (built in)";  ///< for the summary
+  int seeds = 20;                       ///< forests; run i uses seed first_seed + i
+  std::uint64_t first_seed = 1;
+  int threads = 0;                      ///< worker threads (0: all cores)
+  void validate() const;
+};
+
+struct ForestMissionResult {
+  ForestMissionParams params;
+  MissionFlights flights;
+};
+
+ForestMissionResult run_forest_mission(const ForestMissionParams& params, LatticeProvider& lattices,
+                                       const SuiteProgress& progress = {});
+/// runs.csv, the table per planner (success, mission time of the successful runs, ...),
+/// summary.json with the time series, and the figure "forest_mission" (bench_forest).
+SuiteOutput forest_mission_output(const ForestMissionResult& result);
+
+// ---------------------------------------------------------------------------------------------
+// density-sweep: success and speed against forest density
+
+struct DensitySweepParams {
+  DensitySweepParams() {
+    comparison.baseline_levels = {1, 2};
+    comparison.fixed_members = true;
+  }
+  MissionComparison comparison;
+  std::vector<double> corridors{12, 8.13, 5, 3.5, 2.5, 1.91, 1.5};  ///< average corridor widths [m], sparse to dense
+  /// Tree densities [trees/m^2], sparse to dense; when not empty they replace `corridors` and
+  /// the sweep's axis is the density.
+  std::vector<double> tree_densities;
+  int densities = 0;  ///< use only the first N densities (0: all)
+  double length = 50, width = 20;  ///< forest [0, length] x [0, width] [m]
+  int seeds = 20;     ///< forests per density
+  std::uint64_t first_seed = 1;
+  int threads = 0;
+  void validate() const;
+  /// The densities flown (corridor widths or tree densities, truncated to `densities`).
+  std::vector<double> targets() const;
+};
+
+/// The forest of one density-sweep run: `target` is a corridor width [m], or a density
+/// [trees/m^2] when `p.tree_densities` is set.
+ForestConfig density_sweep_world(const DensitySweepParams& p, double target, std::uint64_t seed);
+
+struct DensitySweepResult {
+  DensitySweepParams params;
+  std::vector<double> targets;
+  MissionFlights flights;  ///< worlds density-major: world d * seeds + s
+};
+
+DensitySweepResult run_density_sweep(const DensitySweepParams& params, LatticeProvider& lattices,
+                                     const SuiteProgress& progress = {});
+SuiteOutput density_sweep_output(const DensitySweepResult& result);
+
+// ---------------------------------------------------------------------------------------------
+// dispersion-sweep: the paper's Figure 2
+
+struct DispersionSweepParams {
+  std::string lattice;  ///< build config or lattice file (2D); "": data_file("lattices/fig2.yaml")
+  int maps = 100;
+  std::uint64_t first_seed = 1;  ///< map i uses seed first_seed + i
+  int threads = 0;
+  double world_size = 60;  ///< square world [0, size]^2 [m]
+  std::array<double, 2> start{5, 10}, goal{55, 50};
+  double goal_tolerance = 1.0;  ///< [m]
+  int obstacles = 40;
+  double size_min = 1.0, size_max = 4.0;  ///< box side [m]
+  double spacing = 2.0;                   ///< least gap between obstacles (bounding circles) [m]
+  bool cylinders = false;
+  double clear_radius = 2.0;  ///< no obstacle within this of start and goal [m]
+  double resolution = 0.1;    ///< map cell [m]
+  double robot_radius = 0.3;  ///< [m]
+  double work_budget = 20'000'000;  ///< work units per plan (collision-check equivalents, default WorkModel; deterministic)
+  CheckMode check = CheckMode::planner_default;
+  void validate() const;
+};
+
+/// The obstacle field of map `seed`.
+ObstacleFieldConfig dispersion_sweep_field(const DispersionSweepParams& p, std::uint64_t seed);
+
+/// One plan of one family member on one map.
+struct DispersionRun {
+  std::uint64_t seed = 0;
+  std::size_t member = 0;  ///< index into DispersionSweepResult::members
+  int obstacles = 0;
+  PlanStatus status = PlanStatus::invalid_request;
+  double cost = kInf, duration = kInf, path_length = kInf;  ///< solved only
+  PlanStats stats;
+  bool verified = false;          ///< solved and passed verify_plan on the raw map
+  std::string verify_findings;    ///< what verify_plan found, "; "-separated
+  std::vector<std::array<double, 2>> path;  ///< the plan on the first map (figure), else empty
+};
+
+struct DispersionMember {
+  std::size_t vertices = 0;
+  double dispersion = 0;
+  std::size_t edges = 0;
+};
+
+struct DispersionSweepResult {
+  DispersionSweepParams params;
+  std::string lattice;  ///< the path used
+  Dynamics dynamics;
+  double rho = 0;
+  std::vector<DispersionMember> members;  ///< sparsest first
+  std::vector<DispersionRun> runs;        ///< map-major: runs[m * members.size() + k]
+  World example;                          ///< the first map
+};
+
+DispersionSweepResult run_dispersion_sweep(const DispersionSweepParams& params, LatticeProvider& lattices,
+                                           const SuiteProgress& progress = {});
+/// Accepted plans that failed verify_plan are defects. Figures "dispersion_sweep"
+/// (bench_dispersion) and "dispersion_sweep_map" (bench_dispersion_map).
+SuiteOutput dispersion_sweep_output(const DispersionSweepResult& result);
+
+// ---------------------------------------------------------------------------------------------
+// speed: the micro-benchmarks in one table (wall-clock measures, machine-dependent)
+
+struct SpeedParams {
+  std::string lattice;        ///< plan and replanning benchmarks; "": data_file("lattices/fig2.yaml")
+  std::string reference_dir;  ///< the authors' data (trees_dispersion_0.6.yaml); "": a generated forest
+  std::string small_config;   ///< the lattice-build benchmark; "": data_file("lattices/test2d.yaml")
+  std::optional<int> repeats;  ///< repetitions of every benchmark; unset: each benchmark's own
+  std::uint64_t first_seed = 1;
+  int threads = 0;
+  /// The baseline's spec and the replanning benchmark's mission settings; unset: default_mission().
+  std::optional<MissionFile> mission;
+  void validate() const;
+};
+
+/// One measurement.
+struct SpeedSample {
+  std::string bench;
+  int repeat = 0;
+  bool success = true;
+  double value = 0;
+  std::string unit;
+  std::uint64_t expansions = 0, collision_checks = 0;
+  double cost = kInf;
+};
+
+/// One row of the table: a benchmark and its note.
+struct SpeedBenchmark {
+  std::string bench, unit, note;
+};
+
+struct SpeedResult {
+  SpeedParams params;
+  std::string lattice;
+  std::vector<SpeedSample> samples;
+  std::vector<SpeedBenchmark> benchmarks;
+};
+
+SpeedResult run_speed(const SpeedParams& params, LatticeProvider& lattices, const SuiteProgress& progress = {});
+SuiteOutput speed_output(const SpeedResult& result);
+
+}  // namespace canopy

@@ -1,0 +1,291 @@
+// What the suites share: the output writer, the planners of a mission comparison and the
+// flights of every planner on every world.
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "canopy/core/error.hpp"
+#include "canopy/experiments/data.hpp"
+#include "canopy/experiments/factory.hpp"
+#include "suite_internal.hpp"
+
+namespace canopy {
+
+using nlohmann::json;
+
+void write_suite_output(const SuiteOutput& o, const std::filesystem::path& dir) {
+  write_text_file(dir / "runs.csv", o.runs.csv());
+  write_text_file(dir / "summary.json", o.summary.dump(2) + "\n");
+  write_text_file(dir / "table.md", o.text);
+  for (const auto& f : o.figures) write_text_file(dir / (f.name + ".json"), f.data.dump() + "\n");
+}
+
+MissionFile default_mission() { return read_mission_file(data_file("missions/default.yaml").string()); }
+
+MissionFile MissionComparison::resolved_mission() const { return mission ? *mission : default_mission(); }
+
+PlannerSpec MissionComparison::adaptive_spec(const MissionFile& m) const {
+  PlannerSpec s = m.planner;
+  s.kind = PlannerKind::adaptive;
+  s.vertices = 0;
+  if (lattice) s.lattices = {*lattice};
+  if (slower_families) {
+    s.lattices.resize(std::min<std::size_t>(s.lattices.size(), 1));
+    s.lattices.insert(s.lattices.end(), slower_families->begin(), slower_families->end());
+  } else if (lattice) {
+    s.lattices.resize(1);
+  }
+  return s;
+}
+
+namespace {
+
+std::string baseline_name(int levels) {
+  const int per_axis = 2 * levels + 1;
+  return fmt::format("input-sampling-{}x{}", per_axis, per_axis);
+}
+
+/// "lattice-K" with K a positive integer.
+bool is_member_name(const std::string& n) {
+  const std::string prefix = "lattice-";
+  if (n.size() <= prefix.size() || n.compare(0, prefix.size(), prefix) != 0) return false;
+  return std::all_of(n.begin() + static_cast<long>(prefix.size()), n.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+std::string known_names(const MissionComparison& c, const std::vector<NamedPlanner>* planners) {
+  std::string known;
+  auto add = [&](const std::string& n) { known += (known.empty() ? "" : ", ") + n; };
+  if (planners) {
+    for (const auto& p : *planners) add(p.name);
+    return known;
+  }
+  add("adaptive");
+  if (c.fixed_members) add("lattice-K for each member K of the first lattice's family");
+  for (int n : c.baseline_levels) add(baseline_name(n));
+  return known;
+}
+
+}  // namespace
+
+void MissionComparison::validate(const std::string& suite) const {
+  for (int n : baseline_levels)
+    if (n < 1) throw InvalidArgument(fmt::format("{}: baseline_levels must be >= 1, got {}", suite, n));
+  if (lattice && lattice->empty()) throw InvalidArgument(fmt::format("{}: lattice: empty path", suite));
+  if (slower_families)
+    for (const auto& p : *slower_families)
+      if (p.empty()) throw InvalidArgument(fmt::format("{}: slower_families: empty path", suite));
+  for (const auto& n : planners) {
+    bool ok = n == "adaptive" || (fixed_members && is_member_name(n));
+    for (int l : baseline_levels) ok = ok || n == baseline_name(l);
+    if (!ok)
+      throw InvalidArgument(
+          fmt::format("{}: planners: no planner '{}' here (known: {})", suite, n, known_names(*this, nullptr)));
+  }
+}
+
+std::vector<NamedPlanner> mission_planners(const MissionComparison& c, const MissionFile& mission,
+                                           LatticeProvider& lattices, int dim, const std::string& suite) {
+  c.validate(suite);
+  const PlannerSpec adaptive = c.adaptive_spec(mission);
+  if (adaptive.lattices.empty())
+    throw FormatError(mission.source, "lattices", fmt::format("{}: the mission names no lattice", suite));
+  // Families must agree with the first lattice; every lattice must fit the worlds. Read from
+  // the build configs, so nothing is built before a mismatch is reported.
+  const Dynamics first = lattice_dynamics(adaptive.lattices.front(), lattices);
+  for (std::size_t i = 1; i < adaptive.lattices.size(); ++i) {
+    const std::string& path = adaptive.lattices[i];
+    const Dynamics d = lattice_dynamics(path, lattices);
+    if (d.dim != first.dim)
+      throw FormatError(path, "dim", fmt::format("slower family is {}D but the main lattice is {}D", d.dim, first.dim));
+    if (d.order != first.order)
+      throw FormatError(path, "order",
+                        fmt::format("slower family has order q = {} but the main lattice q = {}", d.order, first.order));
+  }
+  check_planner_dimension(adaptive, lattices, dim);
+
+  std::vector<NamedPlanner> all;
+  all.push_back({"adaptive", adaptive});
+  if (c.fixed_members) {
+    const auto lat = lattices.get(adaptive.lattices.front());
+    std::vector<std::size_t> members(lat->family.begin(), lat->family.end());
+    if (members.empty()) members.push_back(lat->default_member());
+    for (std::size_t k : members) {
+      PlannerSpec s = adaptive;
+      s.kind = PlannerKind::lattice;
+      s.lattices.resize(1);
+      s.vertices = k;
+      all.push_back({fmt::format("lattice-{}", k), s, lat->dispersion(k)});
+    }
+  }
+  for (int n : c.baseline_levels) {
+    PlannerSpec s = adaptive;
+    s.kind = PlannerKind::input_sampling;
+    s.lattices.resize(1);
+    s.baseline.levels = n;
+    all.push_back({baseline_name(n), s});
+  }
+  if (c.planners.empty()) return all;
+  for (const auto& n : c.planners)
+    if (std::none_of(all.begin(), all.end(), [&](const NamedPlanner& p) { return p.name == n; }))
+      throw InvalidArgument(fmt::format("{}: planners: no planner '{}' here (known: {})", suite, n, known_names(c, &all)));
+  std::vector<NamedPlanner> out;
+  for (const auto& p : all)
+    if (std::find(c.planners.begin(), c.planners.end(), p.name) != c.planners.end()) out.push_back(p);
+  return out;
+}
+
+namespace suite_detail {
+
+void with_threads(int threads, const std::function<void()>& f) {
+  tbb::task_arena arena(threads > 0 ? threads : tbb::task_arena::automatic);
+  arena.execute(f);
+}
+
+ProgressCounter::ProgressCounter(const SuiteProgress& progress, std::string suite, std::size_t total,
+                                 std::size_t reports)
+    : progress_(progress), suite_(std::move(suite)), total_(total), every_(std::max<std::size_t>(1, total / reports)) {}
+
+void ProgressCounter::tick() {
+  std::lock_guard lock(mu_);
+  ++done_;
+  if (progress_ && (done_ % every_ == 0 || done_ == total_)) progress_(suite_, done_, total_);
+}
+
+void require_at_least_one(const std::string& suite, const std::string& field, long long value) {
+  if (value < 1) throw InvalidArgument(fmt::format("{}: {} must be >= 1, got {}", suite, field, value));
+}
+
+void require_threads(const std::string& suite, int threads) {
+  if (threads < 0) throw InvalidArgument(fmt::format("{}: threads must be >= 0 (0: all cores), got {}", suite, threads));
+}
+
+void require_positive(const std::string& suite, const std::string& field, double value) {
+  if (!(value > 0) || !std::isfinite(value))
+    throw InvalidArgument(fmt::format("{}: {} must be positive and finite, got {}", suite, field, value));
+}
+
+void require_non_negative(const std::string& suite, const std::string& field, double value) {
+  if (!(value >= 0) || !std::isfinite(value))
+    throw InvalidArgument(fmt::format("{}: {} must be >= 0 and finite, got {}", suite, field, value));
+}
+
+MissionFlights fly_missions(const MissionFile& mission, std::vector<NamedPlanner> planners, std::vector<World> worlds,
+                            std::vector<std::uint64_t> seeds, LatticeProvider& lattices, int threads,
+                            const SuiteProgress& progress, const std::string& suite, std::size_t reports) {
+  MissionFlights f;
+  f.mission = mission;
+  f.planners = std::move(planners);
+  f.worlds = std::move(worlds);
+  f.seeds = std::move(seeds);
+  const std::size_t np = f.planners.size(), total = f.worlds.size() * np;
+  for (const auto& w : f.worlds) f.mission.sim.validate(w.dim);
+  // Load (or build) every lattice once, before the runs share them.
+  for (const auto& p : f.planners)
+    for (const auto& path : p.spec.lattices) lattices.get(path);
+  f.runs.resize(total);
+  ProgressCounter counter(progress, suite, total, reports);
+  with_threads(threads, [&] {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, total, 1), [&](const tbb::blocked_range<std::size_t>& r) {
+      for (std::size_t i = r.begin(); i != r.end(); ++i) {
+        MissionRun& run = f.runs[i];
+        run.world = i / np;
+        run.planner = i % np;
+        run.seed = f.seeds[run.world];
+        run.config = f.mission.sim;
+        try {
+          const auto planner = make_planner(f.planners[run.planner].spec, lattices);
+          run.dynamics = planner->dynamics();
+          run.result = simulate(f.worlds[run.world], *planner, run.config);
+        } catch (const Error& e) {
+          run.error = true;
+          run.result.message = e.what();
+        }
+        counter.tick();
+      }
+    });
+  });
+  return f;
+}
+
+std::vector<double> distance_on_grid(const SimResult& r, const std::vector<double>& grid) {
+  std::vector<double> out(grid.size(), std::nan(""));
+  if (r.trajectory.empty() || r.goal.size() == 0) return out;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    while (j + 1 < r.trajectory.size() && r.trajectory[j + 1].t <= grid[i] &&
+           r.trajectory[j + 1].t <= r.mission_time + 1e-9)
+      ++j;
+    out[i] = (VecX(r.trajectory[j].state.pos()) - r.goal).norm();
+  }
+  return out;
+}
+
+std::vector<double> dispersion_on_grid(const SimResult& r, const std::vector<double>& grid) {
+  std::vector<double> out(grid.size(), std::nan(""));
+  if (r.log.empty()) return out;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    if (grid[i] > r.mission_time + 1e-9) break;
+    while (j + 1 < r.log.size() && r.log[j + 1].record.time <= grid[i]) ++j;
+    out[i] = r.log[j].dispersion;
+  }
+  return out;
+}
+
+std::string outcome_name(const MissionRun& run) { return run.error ? "error" : to_string(run.result.outcome); }
+
+void count_mission_defects(const MissionFlights& f, SuiteOutput& out) {
+  std::size_t collisions = 0, errors = 0;
+  for (const auto& run : f.runs) {
+    const bool collided = !run.error && run.result.outcome == MissionOutcome::collision;
+    if (!collided && !run.error) continue;
+    (collided ? collisions : errors) += 1;
+    out.defect_messages.push_back(fmt::format("{}: {} seed {}: {}", out.suite, f.planners[run.planner].name, run.seed,
+                                              collided ? "collision: " + run.result.message
+                                                       : "simulation failed: " + run.result.message));
+  }
+  out.defects += collisions + errors;
+  if (collisions) out.text += fmt::format("WARNING: {} missions collided (a defect)\n", collisions);
+  if (errors) out.text += fmt::format("WARNING: {} missions could not be simulated (see runs.csv message)\n", errors);
+}
+
+std::string budget_text(const MissionFile& m) {
+  const MissionConfig& mc = m.sim.mission;
+  return fmt::format("budget {} ms = {} checks per replan", mc.budget_ms,
+                     static_cast<std::uint64_t>(std::llround(mc.budget_ms / mc.work.ms_per_check)));
+}
+
+json mission_setup_json(const MissionFlights& f) {
+  const SimConfig& s = f.mission.sim;
+  const MissionConfig& mc = s.mission;
+  json window = json::array();
+  for (int i = 0; i < mc.window_size.size(); ++i) window.push_back(mc.window_size[i]);
+  json j = {{"mission", f.mission.source},
+            {"replan_period", mc.replan_period},
+            {"budget_ms", mc.budget_ms},
+            {"timing", to_string(mc.timing)},
+            {"ms_per_check", mc.work.ms_per_check},
+            {"checks_per_bvp", mc.work.checks_per_bvp},
+            {"checks_per_generated", mc.work.checks_per_generated},
+            {"checks_per_bound", mc.work.checks_per_bound},
+            {"robot_radius", mc.robot_radius},
+            {"window_size", window},
+            {"horizon", mc.window_size.size() ? json(mc.window_size[0]) : json(20.0)},
+            {"sensor_range", s.sensor.range},
+            {"map_resolution", s.map_resolution},
+            {"max_time", s.max_time},
+            {"stuck_time", s.stuck_time}};
+  if (!f.runs.empty()) {
+    const Limits& l = f.runs.front().dynamics.limits;
+    j["vmax"] = json_number(l.vmax);
+    j["amax"] = json_number(l.amax);
+  }
+  return j;
+}
+
+}  // namespace suite_detail
+}  // namespace canopy

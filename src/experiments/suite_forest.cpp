@@ -1,0 +1,276 @@
+// forest-mission: the paper's Figure 5. Seeded sparse-to-dense forests flown by the adaptive
+// planner and the uniform input-sampling baseline, every planner with the same mission (the
+// default mission of `canopy fly` unless told otherwise). Per planner: success rate, mission
+// time, timeouts, distance to goal over time (median and spread across seeds) and dispersion
+// over time.
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+#include <map>
+
+#include "canopy/core/error.hpp"
+#include "suite_internal.hpp"
+
+namespace canopy {
+
+using nlohmann::json;
+using suite_detail::v2;
+
+namespace {
+
+const std::string kSuite = "forest-mission";
+
+json band(const std::vector<std::vector<double>>& series, std::size_t n) {
+  json med = json::array(), lo = json::array(), hi = json::array();
+  for (std::size_t i = 0; i < n; ++i) {
+    std::vector<double> col;
+    for (const auto& s : series)
+      if (i < s.size() && std::isfinite(s[i])) col.push_back(s[i]);
+    std::sort(col.begin(), col.end());
+    med.push_back(json_number(quantile_sorted(col, 0.5)));
+    lo.push_back(json_number(quantile_sorted(col, 0.25)));
+    hi.push_back(json_number(quantile_sorted(col, 0.75)));
+  }
+  return json{{"median", med}, {"q25", lo}, {"q75", hi}};
+}
+
+/// "corridor 8.13 m" / "0.09 trees/m²" / "mean free path 5 m".
+std::string density_text(const DensitySpec& d) {
+  switch (d.kind) {
+    case DensitySpec::Kind::corridor_width: return fmt::format("corridor {} m", d.value);
+    case DensitySpec::Kind::mean_free_path: return fmt::format("mean free path {} m", d.value);
+    case DensitySpec::Kind::trees_per_m2: return fmt::format("{} trees/m²", d.value);
+  }
+  return "?";
+}
+
+/// The world's density regions (one over the whole x extent when it has none).
+std::vector<ForestRegion> regions_of(const ForestConfig& w) {
+  if (!w.regions.empty()) return w.regions;
+  return {{w.lower[0], w.upper[0], w.density}};
+}
+
+/// Mean over the forests of region `r`'s measured statistic `field`.
+double mean_region_stat(const std::vector<World>& worlds, std::size_t r, double ForestStats::*field) {
+  double sum = 0;
+  std::size_t n = 0;
+  for (const auto& w : worlds)
+    if (r < w.regions.size() && std::isfinite(w.regions[r].stats.*field)) sum += w.regions[r].stats.*field, ++n;
+  return n ? sum / static_cast<double>(n) : std::nan("");
+}
+
+}  // namespace
+
+ForestConfig corridor_forest(double length, double width, double sparse_corridor, double dense_corridor) {
+  if (!(length > 4) || !std::isfinite(length))
+    throw InvalidArgument(fmt::format("{}: length must exceed 4 m (start and goal 2 m from the ends), got {}", kSuite, length));
+  suite_detail::require_positive(kSuite, "width", width);
+  suite_detail::require_positive(kSuite, "sparse_corridor", sparse_corridor);
+  suite_detail::require_positive(kSuite, "dense_corridor", dense_corridor);
+  ForestConfig c;
+  c.dim = 2;
+  c.lower = v2(0, 0);
+  c.upper = v2(length, width);
+  c.regions = {{0, length / 2, {DensitySpec::Kind::corridor_width, sparse_corridor}},
+               {length / 2, length, {DensitySpec::Kind::corridor_width, dense_corridor}}};
+  c.start = v2(2, width / 2);
+  c.goal = v2(length - 2, width / 2);
+  c.clear_radius = 2.0;
+  return c;
+}
+
+ForestConfig read_forest_world(const std::string& path) {
+  const GeneratorConfig g = read_generator_config(path);
+  if (g.kind != "forest")
+    throw FormatError(path, "generator", fmt::format("forest-mission flies forests, not {}", g.kind));
+  if (g.forest.dim != 2) throw FormatError(path, "dim", fmt::format("forest-mission flies 2D forests, got {}D", g.forest.dim));
+  if (!g.forest.start) throw FormatError(path, "start", "forest-mission needs a start");
+  if (!g.forest.goal) throw FormatError(path, "goal", "forest-mission needs a goal");
+  return g.forest;
+}
+
+void ForestMissionParams::validate() const {
+  suite_detail::require_at_least_one(kSuite, "seeds", seeds);
+  suite_detail::require_threads(kSuite, threads);
+  comparison.validate(kSuite);
+  if (world.dim != 2) throw InvalidArgument(fmt::format("{}: the world must be 2D, got {}D", kSuite, world.dim));
+  if (!world.start || !world.goal) throw InvalidArgument(fmt::format("{}: the world needs a start and a goal", kSuite));
+  comparison.resolved_mission().sim.validate(world.dim);
+}
+
+ForestMissionResult run_forest_mission(const ForestMissionParams& p, LatticeProvider& lattices,
+                                       const SuiteProgress& progress) {
+  p.validate();
+  ForestMissionResult res;
+  res.params = p;
+  const MissionFile mission = p.comparison.resolved_mission();
+  std::vector<NamedPlanner> planners = mission_planners(p.comparison, mission, lattices, p.world.dim, kSuite);
+  std::vector<World> worlds(static_cast<std::size_t>(p.seeds));
+  std::vector<std::uint64_t> seeds(worlds.size());
+  for (std::size_t s = 0; s < worlds.size(); ++s) {
+    ForestConfig c = p.world;
+    c.seed = seeds[s] = p.first_seed + s;
+    worlds[s] = generate_forest(c);
+  }
+  res.flights = suite_detail::fly_missions(mission, std::move(planners), std::move(worlds), std::move(seeds), lattices,
+                                           p.threads, progress, kSuite, 10);
+  return res;
+}
+
+SuiteOutput forest_mission_output(const ForestMissionResult& res) {
+  using namespace suite_detail;
+  const ForestMissionParams& p = res.params;
+  const MissionFlights& f = res.flights;
+  const std::size_t np = f.planners.size(), ns = f.worlds.size();
+  const std::vector<ForestRegion> regions = regions_of(p.world);
+  SuiteOutput out;
+  out.suite = kSuite;
+
+  // runs.csv; sparse_corridor / dense_corridor: the measured corridor width of the first and
+  // the last density region of each forest.
+  out.runs = Table({"planner", "seed", "success", "outcome", "mission_time", "path_length", "mean_speed", "max_speed",
+                    "min_clearance", "replans", "timeouts", "failures", "fallbacks", "dispersion_switches",
+                    "collision_checks", "planning_ms_total", "final_distance", "sparse_corridor", "dense_corridor",
+                    "trees", "message"});
+  for (const auto& run : f.runs) {
+    const SimResult& r = run.result;
+    const World& w = f.worlds[run.world];
+    const bool ok = !run.error && r.outcome == MissionOutcome::success;
+    const double final_distance =
+        r.trajectory.empty() ? std::nan("") : distance_on_grid(r, std::vector<double>{r.mission_time}).front();
+    out.runs.add({f.planners[run.planner].name, std::to_string(run.seed), format_bool(ok), outcome_name(run),
+                  ok ? format_number(r.mission_time) : "", format_number(r.path_length), format_number(r.mean_speed),
+                  format_number(r.max_speed), format_number(r.min_clearance), std::to_string(r.replans),
+                  std::to_string(r.timeouts), std::to_string(r.failures), std::to_string(r.fallbacks),
+                  std::to_string(r.dispersion_switches), std::to_string(r.collision_checks),
+                  format_number(r.planning_ms_total), format_number(final_distance),
+                  w.regions.empty() ? "" : format_number(w.regions.front().stats.corridor_width),
+                  w.regions.size() > 1 ? format_number(w.regions.back().stats.corridor_width) : "",
+                  std::to_string(w.trees.size()), r.message});
+  }
+
+  // Time series on a common grid, the table and the summary per planner.
+  const double dt = 0.5;
+  std::vector<double> grid;
+  for (double t = 0; t <= f.mission.sim.max_time + 1e-9; t += dt) grid.push_back(t);
+  Table table({"planner", "success", "mission time s (solved)", "mean speed m/s", "timeouts / mission",
+               "failures / mission", "fallbacks / mission", "dispersion switches", "outcomes"});
+  json planners = json::array();
+  for (std::size_t k = 0; k < np; ++k) {
+    std::vector<double> times, speeds, timeouts, failures, fallbacks, switches;
+    std::vector<std::vector<double>> dist, disp;
+    json disp_x = json::array();
+    std::map<std::string, int> outcomes;
+    int solved = 0;
+    for (std::size_t s = 0; s < ns; ++s) {
+      const MissionRun& run = f.run(s, k);
+      const SimResult& r = run.result;
+      ++outcomes[outcome_name(run)];
+      if (run.error) continue;
+      const bool ok = r.outcome == MissionOutcome::success;
+      solved += ok;
+      if (ok) times.push_back(r.mission_time);  // mission times of the successful runs only
+      speeds.push_back(r.mean_speed);
+      timeouts.push_back(static_cast<double>(r.timeouts));
+      failures.push_back(static_cast<double>(r.failures));
+      fallbacks.push_back(static_cast<double>(r.fallbacks));
+      switches.push_back(static_cast<double>(r.dispersion_switches));
+      dist.push_back(distance_on_grid(r, grid));
+      disp.push_back(dispersion_on_grid(r, grid));
+      json xs = json::array(), ds = json::array();
+      for (const auto& row : r.log) {
+        if (!std::isfinite(row.dispersion)) continue;
+        xs.push_back(row.record.state.pos()[0]);
+        ds.push_back(row.dispersion);
+      }
+      disp_x.push_back({{"seed", run.seed}, {"x", xs}, {"dispersion", ds}});
+    }
+    const Summary st = summarize(times), ss = summarize(speeds), sto = summarize(timeouts), sf = summarize(failures),
+                  sfb = summarize(fallbacks), ssw = summarize(switches);
+    std::string oc;
+    for (const auto& [name, count] : outcomes) oc += (oc.empty() ? "" : ", ") + fmt::format("{} {}", name, count);
+    const double rate = static_cast<double>(solved) / static_cast<double>(ns);
+    table.add({f.planners[k].name, fmt::format("{:.2f}", rate), format_mean_std(st, 1), format_mean_std(ss, 2),
+               format_mean_std(sto, 1), format_mean_std(sf, 1), format_mean_std(sfb, 1), format_mean_std(ssw, 1), oc});
+    planners.push_back({{"name", f.planners[k].name},
+                        {"kind", to_string(f.planners[k].spec.kind)},
+                        {"lattices", f.planners[k].spec.lattices},
+                        {"success_rate", rate},
+                        {"mission_time", {{"mean", json_number(st.mean)}, {"std", json_number(st.stddev)},
+                                          {"median", json_number(st.median)}}},
+                        {"mission_times", times},
+                        {"timeouts_mean", json_number(sto.mean)},
+                        {"outcomes", outcomes},
+                        {"distance", band(dist, grid.size())},
+                        {"dispersion", band(disp, grid.size())},
+                        {"dispersion_vs_x", disp_x}});
+  }
+
+  json summary;
+  summary["suite"] = kSuite;
+  summary["seeds"] = ns;
+  summary["first_seed"] = p.first_seed;
+  summary["mission"] = f.mission.source;
+  summary["lattices"] = np ? json(f.planners.front().spec.lattices) : json::array();
+  summary["slower_families"] =
+      np && f.planners.front().spec.lattices.size() > 1
+          ? json(std::vector<std::string>(f.planners.front().spec.lattices.begin() + 1, f.planners.front().spec.lattices.end()))
+          : json::array();
+  summary["world"] = p.world_name;
+  summary["time"] = grid;
+  json setup = mission_setup_json(f);
+  const double length = p.world.upper[0] - p.world.lower[0];
+  setup["length"] = length;
+  setup["width"] = p.world.upper[1] - p.world.lower[1];
+  json jregions = json::array();
+  for (std::size_t r = 0; r < regions.size(); ++r)
+    jregions.push_back({{"x_min", regions[r].x_min},
+                        {"x_max", regions[r].x_max},
+                        {"target", density_text(regions[r].density)},
+                        {"corridor_width_measured", json_number(mean_region_stat(f.worlds, r, &ForestStats::corridor_width))},
+                        {"trees_per_m2_measured", json_number(mean_region_stat(f.worlds, r, &ForestStats::density))}});
+  setup["regions"] = jregions;
+  if (regions.front().density.kind == DensitySpec::Kind::corridor_width)
+    setup["sparse_corridor"] = regions.front().density.value;
+  if (regions.back().density.kind == DensitySpec::Kind::corridor_width)
+    setup["dense_corridor"] = regions.back().density.value;
+  summary["setup"] = setup;
+  summary["planners"] = planners;
+  // Example forest (first seed) with every planner's flown path.
+  if (ns > 0) {
+    const World& w = f.worlds.front();
+    json trees = json::array();
+    for (const auto& t : w.trees) trees.push_back({t.x, t.y, t.radius});
+    json paths = json::array();
+    for (std::size_t k = 0; k < np; ++k) {
+      const MissionRun& run = f.run(0, k);
+      const SimResult& r = run.result;
+      json xy = json::array();
+      for (const auto& s : r.trajectory) {
+        if (s.t > r.mission_time + 1e-9) break;
+        xy.push_back({s.state.pos()[0], s.state.pos()[1], VecX(s.state.vel()).norm()});
+      }
+      paths.push_back({{"name", f.planners[k].name}, {"outcome", outcome_name(run)}, {"time", r.mission_time}, {"path", xy}});
+    }
+    summary["example"] = {{"seed", f.seeds.front()},
+                          {"bounds", {w.lower[0], w.lower[1], w.upper[0], w.upper[1]}},
+                          {"trees", trees},
+                          {"start", {(*w.start)[0], (*w.start)[1]}},
+                          {"goal", {(*w.goal)[0], (*w.goal)[1]}},
+                          {"paths", paths}};
+  }
+  out.summary = summary;
+
+  std::string where;
+  for (const auto& r : regions) where += (where.empty() ? "" : " then ") + density_text(r.density);
+  const MissionConfig& mc = f.mission.sim.mission;
+  out.text = fmt::format("forest-mission: {} forests {}x{} m ({}; {}), {}, period {} s, robot radius {} m\n", ns, length,
+                         p.world.upper[1] - p.world.lower[1], p.world_name, where, budget_text(f.mission),
+                         mc.replan_period, mc.robot_radius) +
+             table.markdown();
+  count_mission_defects(f, out);
+  out.figures.push_back({"forest_mission", "bench_forest", summary});
+  return out;
+}
+
+}  // namespace canopy

@@ -1,0 +1,292 @@
+// speed: the micro-benchmarks run together and written as one table — BVP solves, a small
+// lattice build, single plans on the authors' forest map (or a generated forest when it is
+// absent) and the steps of a replanning loop. Wall-clock times are the measure here; they are
+// machine-dependent and never asserted on.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+#include <random>
+#include <tbb/task_arena.h>
+
+#include "canopy/bvp/bvp.hpp"
+#include "canopy/core/error.hpp"
+#include "canopy/experiments/data.hpp"
+#include "canopy/experiments/factory.hpp"
+#include "canopy/lattice/builder.hpp"
+#include "canopy/lattice/config.hpp"
+#include "canopy/map/io.hpp"
+#include "canopy/mission/mission.hpp"
+#include "canopy/search/collision.hpp"
+#include "canopy/sim/sensor.hpp"
+#include "suite_internal.hpp"
+
+namespace canopy {
+
+using nlohmann::json;
+using suite_detail::v2;
+
+namespace {
+
+const std::string kSuite = "speed";
+using Clock = std::chrono::steady_clock;
+
+double ms_since(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+std::string plan_status(const PlanResult& res) {
+  std::string s = to_string(res.status);
+  if (res.solved()) s += fmt::format(", cost {:.1f}", res.cost);
+  return s;
+}
+
+/// The speed suite's benchmarks, each adding its samples and its row.
+struct SpeedRun {
+  const SpeedParams& p;
+  LatticeProvider& lattices;
+  SpeedResult& res;
+  std::shared_ptr<const Lattice> lat;
+  MissionFile mission;
+
+  int reps(int own, int cap = 0) const {
+    if (!p.repeats) return own;
+    return cap ? std::min(*p.repeats, cap) : *p.repeats;
+  }
+  void row(const std::string& bench, const std::string& unit, const std::string& note) {
+    res.benchmarks.push_back({bench, unit, note});
+  }
+  void sample(const std::string& bench, int repeat, const PlanResult& r) {
+    res.samples.push_back({bench, repeat, r.solved(), r.stats.time_ms, "ms", r.stats.expansions, r.stats.collision_checks,
+                           r.cost});
+  }
+
+  /// 1. BVP solves between seeded random states within the lattice's limits.
+  void bvp() {
+    const Dynamics dyn = lat->params.dynamics;
+    const BvpSolver solver(dyn, lat->params.bvp_options());
+    std::mt19937_64 rng(p.first_seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    std::vector<State> from, to;
+    for (int i = 0; i < 1024; ++i) {
+      for (auto* v : {&from, &to}) {
+        State s(dyn.dim, dyn.order);
+        for (int a = 0; a < dyn.dim; ++a) {
+          s(0, a) = lat->params.pmax * u(rng);
+          s(1, a) = dyn.limits.vmax * u(rng);
+          if (dyn.order == 3) s(2, a) = (std::isfinite(dyn.limits.amax) ? dyn.limits.amax : 3.0) * u(rng);
+        }
+        v->push_back(s);
+      }
+    }
+    const int n = reps(20);
+    std::size_t feasible = 0;
+    for (int r = 0; r < n; ++r) {
+      const auto t0 = Clock::now();
+      double sink = 0;
+      for (std::size_t i = 0; i < from.size(); ++i) {
+        const BvpResult b = solver.solve(from[i], to[i]);
+        if (b.ok()) sink += b.cost, ++feasible;
+      }
+      const double us = ms_since(t0) * 1000.0 / static_cast<double>(from.size());
+      res.samples.push_back({"bvp.solve", r, std::isfinite(sink), us, "us/solve"});
+    }
+    row("bvp.solve", "us/solve",
+        fmt::format("{}D q={}, 1024 random pairs, {:.0f}% feasible", dyn.dim, dyn.order,
+                    100.0 * static_cast<double>(feasible) / static_cast<double>(n * static_cast<int>(from.size()))));
+  }
+
+  /// 2. A small lattice build (single-threaded for a stable number, then on every core).
+  void build() {
+    const std::string config = p.small_config.empty() ? data_file("lattices/test2d.yaml").string() : p.small_config;
+    if (!std::filesystem::exists(config)) {
+      row("lattice.build", "ms", fmt::format("skipped: {} not found", config));
+      return;
+    }
+    const BuildConfig cfg = read_build_config(config);
+    const int n = reps(3, 5);
+    for (int threads : {1, 0}) {
+      const std::string name = threads == 1 ? "lattice.build (1 thread)" : "lattice.build (all threads)";
+      for (int r = 0; r < n; ++r) {
+        const auto t0 = Clock::now();
+        std::size_t vertices = 0;
+        if (threads == 1) tbb::task_arena(1).execute([&] { vertices = build_lattice(cfg).vertices.size(); });
+        else vertices = build_lattice(cfg).vertices.size();
+        res.samples.push_back({name, r, vertices > 0, ms_since(t0), "ms"});
+      }
+      row(name, "ms",
+          fmt::format("{}: {} vertices, {} samples", std::filesystem::path(config).filename().string(), cfg.max_vertices,
+                      cfg.params.samples));
+    }
+  }
+
+  /// 3. Single plans on the authors' forest map (a generated forest when it is absent).
+  void plans() {
+    const std::string ref = p.reference_dir.empty() ? "" : p.reference_dir + "/trees_dispersion_0.6.yaml";
+    OccupancyGrid raw;
+    VecX start = v2(2, 5), goal = v2(78, 5);
+    std::string map_note;
+    if (!ref.empty() && std::filesystem::exists(ref)) {
+      MapData md = load_map(ref);
+      raw = md.grid;
+      if (md.start) start = *md.start;
+      if (md.goal) goal = *md.goal;
+      map_note = "authors' trees_dispersion_0.6.yaml";
+    } else {
+      ForestConfig fc;
+      fc.lower = v2(0, 0);
+      fc.upper = v2(80, 10);
+      fc.seed = p.first_seed;
+      fc.density = {DensitySpec::Kind::trees_per_m2, 30.0 / 800.0};
+      fc.start = start;
+      fc.goal = goal;
+      raw = rasterize(generate_forest(fc), 0.05);
+      map_note = "generated forest 80x10 m, 30 trees (trees_dispersion_0.6.yaml absent)";
+      row("note", "", "authors' map absent: plans run on a generated forest");
+    }
+    const double radius = 0.3;
+    const OccupancyGrid map = planning_map(raw, radius);
+    const ClearanceField field(map);
+    PlanRequest req;
+    req.map = &map;
+    req.clearance = &field;
+    req.start = State::at_rest(start, lat->params.dynamics.order);
+    req.goal.position = goal;
+    req.goal.tolerance = 1.0;
+    req.budget.work_units = 50e6;
+    const int n = reps(3);
+    std::vector<std::size_t> members(lat->family.begin(), lat->family.end());
+    if (members.empty()) members.push_back(lat->default_member());
+    PlannerSpec spec = mission.planner;
+    spec.lattices = {res.lattice};
+    for (auto k : members) {
+      spec.kind = PlannerKind::lattice;
+      spec.vertices = k;
+      const auto planner = make_planner(spec, lattices);
+      const std::string name = fmt::format("plan.lattice-{}", k);
+      std::string status;
+      for (int r = 0; r < n; ++r) {
+        const PlanResult pr = planner->plan(req);
+        status = plan_status(pr);
+        sample(name, r, pr);
+      }
+      row(name, "ms", fmt::format("{}; dispersion {:.4g}; {}", map_note, lat->dispersion(k), status));
+    }
+    spec.kind = PlannerKind::input_sampling;
+    const InputSamplingOptions io = baseline_planner_options(spec, lattices);
+    const auto base = make_planner(spec, lattices);
+    std::string status;
+    for (int r = 0; r < n; ++r) {
+      const PlanResult pr = base->plan(req);
+      status = plan_status(pr);
+      sample("plan.input-sampling", r, pr);
+    }
+    const int inputs = static_cast<int>(std::lround(std::pow(2 * io.levels + 1, io.dim)));
+    row("plan.input-sampling", "ms",
+        fmt::format("{}; {} inputs, dt {} s, u_max {}; {}", map_note, inputs, io.dt, io.u_max, status));
+  }
+
+  /// 4. Replanning steps: sensor update + one cycle of the replanning loop with the adaptive
+  ///    planner in a generated forest (work-budgeted, so every repeat does the same work).
+  void replanning() {
+    ForestConfig fc;
+    fc.lower = v2(0, 0);
+    fc.upper = v2(60, 20);
+    fc.seed = p.first_seed;
+    fc.density = {DensitySpec::Kind::corridor_width, 3.0};
+    fc.start = v2(2, 10);
+    fc.goal = v2(58, 10);
+    const World world = generate_forest(fc);
+    const OccupancyGrid truth = rasterize(world, 0.1);
+    const int cycles = 40;
+    PlannerSpec spec = mission.planner;
+    spec.kind = PlannerKind::adaptive;
+    spec.lattices = {res.lattice};
+    const int n = reps(2, 5);
+    for (int r = 0; r < n; ++r) {
+      const auto planner = make_planner(spec, lattices);
+      ReplanLoop loop(*planner, mission.sim.mission, *fc.start, *fc.goal);
+      OccupancyGrid known(2, truth.origin(), truth.resolution(), truth.size(), Cell::unknown);
+      const RangeSensor sensor(mission.sim.sensor);
+      for (int c = 0; c < cycles; ++c) {
+        const auto t0 = Clock::now();
+        sensor.update(truth, known, loop.state_at(loop.now()).pos());
+        const ReplanRecord rec = loop.replan(known);
+        res.samples.push_back({"replan.step", r * cycles + c, rec.status == PlanStatus::solved, ms_since(t0), "ms",
+                               rec.expansions, rec.collision_checks});
+        if ((loop.state_at(loop.now()).pos() - *fc.goal).norm() < 1.0) break;
+      }
+    }
+    row("replan.step", "ms", "sensor update + one replan cycle (adaptive, 60x20 m forest, corridor 3 m)");
+  }
+};
+
+}  // namespace
+
+void SpeedParams::validate() const {
+  suite_detail::require_threads(kSuite, threads);
+  if (repeats) suite_detail::require_at_least_one(kSuite, "repeats", *repeats);
+}
+
+SpeedResult run_speed(const SpeedParams& p, LatticeProvider& lattices, const SuiteProgress& progress) {
+  p.validate();
+  SpeedResult res;
+  res.params = p;
+  res.lattice = p.lattice.empty() ? data_file("lattices/fig2.yaml").string() : p.lattice;
+  SpeedRun run{p, lattices, res, lattices.get(res.lattice), p.mission ? *p.mission : default_mission()};
+  suite_detail::with_threads(p.threads, [&] {
+    const std::vector<void (SpeedRun::*)()> steps{&SpeedRun::bvp, &SpeedRun::build, &SpeedRun::plans,
+                                                  &SpeedRun::replanning};
+    for (std::size_t i = 0; i < steps.size(); ++i) {
+      (run.*steps[i])();
+      if (progress) progress(kSuite, i + 1, steps.size());
+    }
+  });
+  return res;
+}
+
+SuiteOutput speed_output(const SpeedResult& res) {
+  SuiteOutput out;
+  out.suite = kSuite;
+  out.runs = Table({"planner", "seed", "success", "value", "unit", "expansions", "collision_checks", "cost"});
+  for (const auto& s : res.samples)
+    out.runs.add({s.bench, std::to_string(s.repeat), format_bool(s.success), format_number(s.value), s.unit,
+                  std::to_string(s.expansions), std::to_string(s.collision_checks),
+                  s.success ? format_number(s.cost) : ""});
+
+  Table table({"benchmark", "runs", "solved", "median", "min", "p90", "unit", "collision checks", "expansions", "note"});
+  json rows = json::array();
+  for (const auto& b : res.benchmarks) {
+    std::vector<double> values, expansions, checks;
+    int successes = 0;
+    for (const auto& s : res.samples) {
+      if (s.bench != b.bench) continue;
+      successes += s.success;
+      values.push_back(s.value);
+      expansions.push_back(static_cast<double>(s.expansions));
+      checks.push_back(static_cast<double>(s.collision_checks));
+    }
+    const Summary sv = summarize(values), se = summarize(expansions), sk = summarize(checks);
+    const bool counted = sk.n && sk.max > 0;  // a search benchmark
+    std::vector<double> sorted = values;
+    std::sort(sorted.begin(), sorted.end());
+    const double p90 = quantile_sorted(sorted, 0.9);
+    const std::size_t total = values.size();
+    table.add({b.bench, std::to_string(total), total ? fmt::format("{}/{}", successes, total) : "-",
+               sv.n ? fmt::format("{:.4g}", sv.median) : "-", sv.n ? fmt::format("{:.4g}", sv.min) : "-",
+               sv.n ? fmt::format("{:.4g}", p90) : "-", b.unit, counted ? fmt::format("{:.4g}", sk.median) : "",
+               counted ? fmt::format("{:.4g}", se.median) : "", b.note});
+    rows.push_back({{"benchmark", b.bench},
+                    {"runs", total},
+                    {"solved", successes},
+                    {"median", json_number(sv.median)},
+                    {"min", json_number(sv.min)},
+                    {"p90", json_number(p90)},
+                    {"unit", b.unit},
+                    {"note", b.note}});
+  }
+  out.summary = {{"suite", kSuite}, {"lattice", res.lattice}, {"rows", rows}};
+  out.text = "speed: wall-clock medians (machine-dependent; compare ratios, not absolute numbers)\n" + table.markdown();
+  return out;
+}
+
+}  // namespace canopy
