@@ -1,0 +1,435 @@
+// The experiment suites called as library functions (canopy/experiments/suites.hpp) on tiny
+// inputs: the small test lattice, two seeds, small forests and maps. They check what the
+// binary-level tests (tests/apps/bench_heavy_test.cpp) cannot see: the configuration every
+// planner flew with, the specs the baselines were built from, determinism across thread
+// counts, and that bad parameters are rejected before anything is loaded or built.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include "canopy/core/error.hpp"
+#include "canopy/experiments/data.hpp"
+#include "canopy/experiments/factory.hpp"
+#include "canopy/experiments/suites.hpp"
+
+namespace canopy {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kLattice = CANOPY_SOURCE_DIR "/data/lattices/test2d.yaml";
+
+LatticeProvider& provider() {
+  static LatticeProvider p(CANOPY_BINARY_DIR "/lattice-cache");
+  return p;
+}
+
+const fs::path& scratch_root() {
+  static const fs::path d = fs::temp_directory_path() / ("canopy_suites_test_" + std::to_string(::getpid()));
+  return d;
+}
+
+/// A scratch directory of this process (removed when the tests end).
+fs::path scratch(const std::string& name) {
+  const fs::path d = scratch_root() / name;
+  fs::create_directories(d);
+  return d;
+}
+
+class Cleanup : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(scratch_root(), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const cleanup = ::testing::AddGlobalTestEnvironment(new Cleanup);
+
+/// A mission on the test lattice whose settings all differ from the defaults, so a planner
+/// flying the defaults instead of the mission would show.
+MissionFile test_mission() {
+  return parse_mission_file("planner: adaptive\n"
+                            "lattices: [" + kLattice + "]\n"
+                            "replan_period: 0.3\n"
+                            "budget_ms: 80\n"
+                            "robot_radius: 0.2\n"
+                            "window_size: [16, 16]\n"
+                            "sensor: {range: 9}\n"
+                            "max_time: 40\n"
+                            "input_sampling: {u_max: 1.5, levels: 1, dt: 1.0}\n",
+                            "test_mission.yaml", ".");
+}
+
+ForestMissionParams small_forest_mission(int threads) {
+  ForestMissionParams p;
+  p.comparison.mission = test_mission();
+  p.world = corridor_forest(24, 12);
+  p.seeds = 2;
+  p.threads = threads;
+  return p;
+}
+
+const SuiteOutput& forest_output(int threads) {
+  static std::map<int, SuiteOutput> cache;
+  auto it = cache.find(threads);
+  if (it == cache.end())
+    it = cache.emplace(threads, forest_mission_output(run_forest_mission(small_forest_mission(threads), provider())))
+             .first;
+  return it->second;
+}
+
+TEST(ForestMissionSuite, EveryPlannerFliesTheMissionItWasGiven) {
+  const ForestMissionResult res = run_forest_mission(small_forest_mission(2), provider());
+  const MissionFile mission = test_mission();
+  ASSERT_EQ(res.flights.planners.size(), 2u);
+  EXPECT_EQ(res.flights.planners[0].name, "adaptive");
+  EXPECT_EQ(res.flights.planners[1].name, "input-sampling-3x3");
+  ASSERT_EQ(res.flights.runs.size(), 4u);
+  const Limits& first = res.flights.runs.front().dynamics.limits;
+  for (const MissionRun& run : res.flights.runs) {
+    SCOPED_TRACE(res.flights.planners[run.planner].name + " seed " + std::to_string(run.seed));
+    ASSERT_FALSE(run.error) << run.result.message;
+    const SimConfig& c = run.config;
+    EXPECT_EQ(c.mission.budget_ms, 80);
+    EXPECT_EQ(c.mission.replan_period, 0.3);
+    EXPECT_EQ(c.mission.robot_radius, 0.2);
+    ASSERT_EQ(c.mission.window_size.size(), 2);
+    EXPECT_EQ(c.mission.window_size[0], 16);
+    EXPECT_EQ(c.mission.window_size[1], 16);
+    EXPECT_EQ(c.sensor.range, 9);
+    EXPECT_EQ(c.max_time, 40);
+    EXPECT_EQ(c.mission.work.ms_per_check, mission.sim.mission.work.ms_per_check);
+    EXPECT_EQ(c.mission.work.checks_per_bvp, mission.sim.mission.work.checks_per_bvp);
+    // The same limits for every planner: the lattice's.
+    EXPECT_EQ(run.dynamics.limits.vmax, first.vmax);
+    EXPECT_EQ(run.dynamics.limits.amax, first.amax);
+    EXPECT_EQ(run.dynamics.limits.vmax, 3.0);  // test2d.yaml
+    EXPECT_NE(run.result.outcome, MissionOutcome::collision);
+  }
+}
+
+TEST(ForestMissionSuite, TheBaselineIsTheMissionsSpec) {
+  ForestMissionParams p = small_forest_mission(1);
+  p.comparison.baseline_levels = {1, 2};
+  const MissionFile mission = test_mission();
+  const auto planners = mission_planners(p.comparison, mission, provider(), 2, "forest-mission");
+  ASSERT_EQ(planners.size(), 3u);
+  const auto lat = provider().get(kLattice);
+  for (std::size_t k = 1; k < 3; ++k) {
+    const PlannerSpec& s = planners[k].spec;
+    EXPECT_EQ(s.kind, PlannerKind::input_sampling);
+    EXPECT_EQ(s.lattices, mission.planner.lattices);
+    EXPECT_EQ(s.baseline.levels, static_cast<int>(k));
+    EXPECT_EQ(s.baseline.u_max, mission.planner.baseline.u_max);
+    EXPECT_EQ(s.baseline.dt, mission.planner.baseline.dt);
+    // The planner's options are baseline_options() of the mission's spec at the lattice's
+    // dynamics: nothing else configures the baseline.
+    BaselineSpec expected = mission.planner.baseline;
+    expected.levels = static_cast<int>(k);
+    const InputSamplingOptions want = baseline_options(lat->params.dynamics, lat->params.rho, expected);
+    const InputSamplingOptions got = baseline_planner_options(s, provider());
+    EXPECT_EQ(got.u_max, want.u_max);
+    EXPECT_EQ(got.levels, want.levels);
+    EXPECT_EQ(got.dt, want.dt);
+    EXPECT_EQ(got.rho, want.rho);
+    EXPECT_EQ(got.limits.vmax, want.limits.vmax);
+  }
+  EXPECT_EQ(planners[1].name, "input-sampling-3x3");
+  EXPECT_EQ(planners[2].name, "input-sampling-5x5");
+  // The adaptive planner is the mission's spec.
+  EXPECT_EQ(planners[0].spec.kind, PlannerKind::adaptive);
+  EXPECT_EQ(planners[0].spec.lattices, mission.planner.lattices);
+  EXPECT_EQ(planners[0].spec.adaptive.window, mission.planner.adaptive.window);
+}
+
+// Without a mission the suites fly the default mission of `canopy fly`: its families and its
+// baseline spec (read from the build configs, nothing is built here).
+TEST(ForestMissionSuite, DefaultsToTheDefaultMission) {
+  const MissionComparison c;
+  const MissionFile flown = c.resolved_mission();
+  const MissionFile fly = read_mission_file(data_file("missions/default.yaml").string());
+  EXPECT_EQ(flown.planner.lattices, fly.planner.lattices);
+  EXPECT_EQ(flown.sim.mission.budget_ms, fly.sim.mission.budget_ms);
+  EXPECT_EQ(flown.sim.mission.robot_radius, fly.sim.mission.robot_radius);
+  EXPECT_EQ(flown.sim.max_time, fly.sim.max_time);
+  const PlannerSpec a = c.adaptive_spec(flown);
+  EXPECT_EQ(a.lattices, fly.planner.lattices);
+  ASSERT_GE(a.lattices.size(), 2u) << "the default mission flies slower families too";
+  // --lattice replaces the families; --slower-family replaces those after the first.
+  MissionComparison one;
+  one.lattice = kLattice;
+  EXPECT_EQ(one.adaptive_spec(flown).lattices, std::vector<std::string>{kLattice});
+  MissionComparison slower;
+  slower.slower_families = std::vector<std::string>{kLattice};
+  EXPECT_EQ(slower.adaptive_spec(flown).lattices, (std::vector<std::string>{fly.planner.lattices.front(), kLattice}));
+}
+
+TEST(ForestMissionSuite, DeterministicForAnyThreadCount) {
+  const SuiteOutput& a = forest_output(1);
+  const SuiteOutput& b = forest_output(2);
+  const SuiteOutput c = forest_mission_output(run_forest_mission(small_forest_mission(2), provider()));
+  ASSERT_EQ(a.runs.columns(), b.runs.columns());
+  ASSERT_EQ(a.runs.size(), 4u);
+  EXPECT_EQ(a.runs.rows(), b.runs.rows());  // work timing: every column is deterministic
+  EXPECT_EQ(b.runs.rows(), c.runs.rows());
+  EXPECT_EQ(a.summary["planners"], b.summary["planners"]);
+  EXPECT_EQ(a.text, b.text);
+}
+
+// Mission times are statistics of the successful missions only: a failure is never a time.
+TEST(ForestMissionSuite, SuccessStatisticsOverSuccessfulRunsOnly) {
+  const SuiteOutput& o = forest_output(1);
+  for (const auto& pj : o.summary["planners"]) {
+    const std::string name = pj["name"];
+    std::vector<double> times;
+    std::size_t runs = 0;
+    for (std::size_t i = 0; i < o.runs.size(); ++i) {
+      if (o.runs.cell(i, "planner") != name) continue;
+      ++runs;
+      const bool ok = o.runs.cell(i, "success") == "true";
+      EXPECT_EQ(ok, o.runs.cell(i, "outcome") == "success");
+      if (ok) times.push_back(std::stod(o.runs.cell(i, "mission_time")));
+      else EXPECT_EQ(o.runs.cell(i, "mission_time"), "") << name;
+    }
+    ASSERT_EQ(runs, 2u);
+    EXPECT_DOUBLE_EQ(pj["success_rate"].get<double>(), static_cast<double>(times.size()) / 2.0) << name;
+    ASSERT_EQ(pj["mission_times"].size(), times.size()) << name;
+    for (std::size_t i = 0; i < times.size(); ++i)
+      EXPECT_NEAR(pj["mission_times"][i].get<double>(), times[i], 1e-4 * times[i]) << name;
+    if (times.empty()) {
+      EXPECT_TRUE(pj["mission_time"]["mean"].is_null()) << name;
+    } else {
+      double mean = 0;
+      for (double t : times) mean += t / static_cast<double>(times.size());
+      EXPECT_NEAR(pj["mission_time"]["mean"].get<double>(), mean, 1e-4 * mean) << name;
+    }
+  }
+  EXPECT_EQ(o.defects, 0u);
+  EXPECT_EQ(o.figures.size(), 1u);
+}
+
+TEST(ForestMissionSuite, RejectsBadParameters) {
+  ForestMissionParams p = small_forest_mission(1);
+  p.seeds = 0;
+  try {
+    p.validate();
+    FAIL() << "seeds 0 accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("forest-mission: seeds must be >= 1, got 0"), std::string::npos) << e.what();
+  }
+  p.seeds = -3;
+  EXPECT_THROW(p.validate(), InvalidArgument);
+  p = small_forest_mission(1);
+  p.threads = -1;
+  EXPECT_THROW(p.validate(), InvalidArgument);
+  p = small_forest_mission(1);
+  p.comparison.baseline_levels = {0};
+  EXPECT_THROW(p.validate(), InvalidArgument);
+  EXPECT_THROW(corridor_forest(3, 12), InvalidArgument);
+  EXPECT_THROW(corridor_forest(24, -1), InvalidArgument);
+  // A mission setting out of its domain (here a budget beyond the replan period).
+  p = small_forest_mission(1);
+  p.comparison.mission->sim.mission.budget_ms = 500;
+  EXPECT_THROW(p.validate(), InvalidArgument);
+}
+
+// Planner names are checked before any lattice is loaded: a lattice that does not exist is
+// never looked at.
+TEST(ForestMissionSuite, UnknownPlannerNameRejectedBeforeLoading) {
+  ForestMissionParams p = small_forest_mission(1);
+  p.comparison.lattice = "/nonexistent/lattice.yaml";
+  p.comparison.planners = {"adaptive", "nope"};
+  try {
+    run_forest_mission(p, provider());
+    FAIL() << "unknown planner accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("no planner 'nope' here (known: adaptive, input-sampling-3x3)"),
+              std::string::npos)
+        << e.what();
+  }
+  // A subset runs only the planners named, in the suite's order.
+  p = small_forest_mission(1);
+  p.seeds = 1;
+  p.comparison.planners = {"input-sampling-3x3"};
+  const ForestMissionResult r = run_forest_mission(p, provider());
+  ASSERT_EQ(r.flights.planners.size(), 1u);
+  EXPECT_EQ(r.flights.planners[0].name, "input-sampling-3x3");
+  // Its rows are the full run's rows of that planner (every run is deterministic).
+  const SuiteOutput sub = forest_mission_output(r);
+  const SuiteOutput& full = forest_output(1);
+  ASSERT_EQ(sub.runs.size(), 1u);
+  EXPECT_EQ(sub.runs.rows()[0], full.runs.rows()[1]);
+}
+
+/// A 3D lattice build config; building it would leave a file in the cache.
+std::string tiny3d_config(const fs::path& dir) {
+  const fs::path p = dir / "tiny3d.yaml";
+  std::ofstream(p) << "dim: 3\norder: 2\nvmax: 2\namax: 2\nrho: 10\npmax: 1\ntiled: false\ndispersion: both_ways\n"
+                      "samples: 40\nseed: 1\nmax_vertices: 3\nfamily: [3]\n";
+  return p.string();
+}
+
+TEST(Suites, A3DLatticeIsRejectedBeforeItIsBuilt) {
+  const fs::path dir = scratch("dim");
+  const fs::path cache = dir / "cache";
+  LatticeProvider fresh(cache.string());
+  const std::string cfg = tiny3d_config(dir);
+  ForestMissionParams p = small_forest_mission(1);
+  p.comparison.lattice = cfg;
+  try {
+    run_forest_mission(p, fresh);
+    FAIL() << "3D lattice accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("lattice is 3D but the world is 2D"), std::string::npos) << e.what();
+  }
+  // As a slower family of a 2D lattice.
+  p.comparison.lattice = kLattice;
+  p.comparison.slower_families = std::vector<std::string>{cfg};
+  try {
+    run_forest_mission(p, fresh);
+    FAIL() << "3D slower family accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("slower family is 3D but the main lattice is 2D"), std::string::npos)
+        << e.what();
+  }
+  DispersionSweepParams d;
+  d.lattice = cfg;
+  d.maps = 1;
+  try {
+    run_dispersion_sweep(d, fresh);
+    FAIL() << "3D lattice accepted";
+  } catch (const FormatError& e) {
+    EXPECT_NE(std::string(e.what()).find("dispersion-sweep needs a 2D lattice"), std::string::npos) << e.what();
+  }
+  // Nothing was built.
+  EXPECT_FALSE(fs::exists(cached_lattice_path(cfg, cache.string())));
+}
+
+TEST(Suites, CountsMustBePositive) {
+  DispersionSweepParams d;
+  d.maps = 0;
+  EXPECT_THROW(d.validate(), InvalidArgument);
+  d.maps = 2;
+  d.obstacles = -1;
+  EXPECT_THROW(d.validate(), InvalidArgument);
+  d.obstacles = 3;
+  d.size_max = 0.5;  // below size_min
+  EXPECT_THROW(d.validate(), InvalidArgument);
+  DensitySweepParams s;
+  s.comparison.mission = test_mission();
+  s.seeds = 0;
+  EXPECT_THROW(s.validate(), InvalidArgument);
+  s.seeds = 1;
+  s.corridors = {3, -2};
+  EXPECT_THROW(s.validate(), InvalidArgument);
+  s.corridors = {3};
+  s.densities = -1;
+  EXPECT_THROW(s.validate(), InvalidArgument);
+  s.densities = 0;
+  s.comparison.planners = {"lattice-8", "lattice-x"};
+  EXPECT_THROW(s.validate(), InvalidArgument);
+  s.comparison.planners = {"lattice-8"};
+  EXPECT_NO_THROW(s.validate());
+  SpeedParams sp;
+  sp.repeats = 0;
+  EXPECT_THROW(sp.validate(), InvalidArgument);
+}
+
+TEST(DensitySweepSuite, PlannersFromTheMissionAndPerDensityRates) {
+  DensitySweepParams p;
+  p.comparison.mission = test_mission();
+  p.comparison.planners = {"adaptive", "lattice-8", "input-sampling-5x5"};
+  p.corridors = {8};
+  p.length = 20;
+  p.seeds = 2;
+  const DensitySweepResult r = run_density_sweep(p, provider());
+  ASSERT_EQ(r.flights.planners.size(), 3u);
+  EXPECT_EQ(r.flights.planners[1].spec.kind, PlannerKind::lattice);
+  EXPECT_EQ(r.flights.planners[1].spec.vertices, 8u);
+  EXPECT_EQ(r.flights.planners[2].spec.baseline.levels, 2);
+  EXPECT_EQ(r.flights.planners[2].spec.baseline.u_max, 1.5);
+  for (const auto& run : r.flights.runs) {
+    EXPECT_EQ(run.config.mission.robot_radius, 0.2);
+    EXPECT_EQ(run.config.mission.budget_ms, 80);
+    EXPECT_EQ(run.dynamics.limits.vmax, 3.0);
+  }
+  const SuiteOutput o = density_sweep_output(r);
+  ASSERT_EQ(o.runs.size(), 6u);  // 1 density x 2 seeds x 3 planners
+  for (std::size_t k = 0; k < 3; ++k) {
+    const auto& pj = o.summary["planners"][k];
+    int ok = 0;
+    for (std::size_t i = 0; i < o.runs.size(); ++i)
+      if (o.runs.cell(i, "planner") == pj["name"].get<std::string>()) ok += o.runs.cell(i, "success") == "true";
+    EXPECT_DOUBLE_EQ(pj["success_rate"][0].get<double>(), ok / 2.0);
+  }
+  EXPECT_TRUE(o.summary["planners"][1].contains("dispersion"));
+}
+
+DispersionSweepParams small_sweep(int threads) {
+  DispersionSweepParams p;
+  p.lattice = kLattice;
+  p.maps = 3;
+  p.obstacles = 12;
+  p.work_budget = 3e6;
+  p.threads = threads;
+  return p;
+}
+
+TEST(DispersionSweepSuite, DeterministicAndVerified) {
+  const DispersionSweepResult a = run_dispersion_sweep(small_sweep(1), provider());
+  const DispersionSweepResult b = run_dispersion_sweep(small_sweep(2), provider());
+  ASSERT_EQ(a.members.size(), 4u);
+  ASSERT_EQ(a.runs.size(), 12u);
+  ASSERT_EQ(b.runs.size(), 12u);
+  std::size_t solved = 0;
+  for (std::size_t i = 0; i < a.runs.size(); ++i) {
+    EXPECT_EQ(a.runs[i].status, b.runs[i].status) << i;
+    EXPECT_EQ(a.runs[i].cost, b.runs[i].cost) << i;
+    EXPECT_EQ(a.runs[i].stats.collision_checks, b.runs[i].stats.collision_checks) << i;
+    EXPECT_EQ(a.runs[i].stats.expansions, b.runs[i].stats.expansions) << i;
+    if (a.runs[i].status == PlanStatus::solved) {
+      ++solved;
+      EXPECT_TRUE(a.runs[i].verified) << a.runs[i].verify_findings;
+    }
+  }
+  EXPECT_GT(solved, 0u);
+  const SuiteOutput o = dispersion_sweep_output(a);
+  EXPECT_EQ(o.defects, 0u);
+  ASSERT_EQ(o.summary["members"].size(), 4u);
+  for (std::size_t k = 0; k < 4; ++k) {
+    std::size_t n = 0;
+    for (std::size_t m = 0; m < 3; ++m) n += a.runs[m * 4 + k].status == PlanStatus::solved;
+    EXPECT_EQ(o.summary["members"][k]["cost"]["n"].get<std::size_t>(), n);
+  }
+  ASSERT_EQ(o.figures.size(), 2u);
+  // The writer puts every file in place.
+  const fs::path dir = scratch("writer");
+  write_suite_output(o, dir);
+  for (const char* f : {"runs.csv", "summary.json", "table.md", "dispersion_sweep.json", "dispersion_sweep_map.json"})
+    EXPECT_TRUE(fs::exists(dir / f)) << f;
+  std::ifstream in(dir / "runs.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header.rfind("planner,member,vertices,dispersion", 0), 0u) << header;
+}
+
+TEST(ForestWorlds, ReadsGeneratorConfigsOfForestsOnly) {
+  const ForestConfig c = read_forest_world(CANOPY_SOURCE_DIR "/data/worlds/forest_authors_clutter.yaml");
+  EXPECT_EQ(c.dim, 2);
+  ASSERT_TRUE(c.start && c.goal);
+  ASSERT_EQ(c.regions.size(), 2u);
+  EXPECT_EQ(c.regions[1].density.kind, DensitySpec::Kind::trees_per_m2);
+  EXPECT_THROW(read_forest_world(CANOPY_SOURCE_DIR "/data/worlds/obstacle_field.yaml"), FormatError);
+  EXPECT_THROW(read_forest_world(CANOPY_SOURCE_DIR "/data/worlds/forest_3d.yaml"), FormatError);
+}
+
+}  // namespace
+}  // namespace canopy
