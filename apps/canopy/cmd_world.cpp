@@ -7,7 +7,9 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "canopy/experiments/tables.hpp"
 #include "canopy/map/generators.hpp"
+#include "canopy/map/grid_forest.hpp"
 #include "canopy/map/inflate.hpp"
 #include "canopy/map/io.hpp"
 #include "command.hpp"
@@ -40,6 +42,64 @@ std::string fmt_stats(const ForestStats& s) {
                      s.trees, s.density, s.mean_free_path, s.corridor_width, s.mean_radius);
 }
 
+/// The gaps of the trees of `w` whose centres have x in [x_min, x_max).
+std::vector<double> region_gaps(const World& w, double x_min, double x_max) {
+  std::vector<Cylinder> in;
+  for (const auto& t : w.trees)
+    if (t.x >= x_min && t.x < x_max) in.push_back(t);
+  return nearest_gaps(in);
+}
+
+std::string fmt_quartiles(const Summary& s, const char* unit) {
+  if (s.n == 0) return "-";
+  return fmt::format("min {:.3g}, q25 {:.3g}, median {:.3g}, q75 {:.3g}, max {:.3g} {} (mean {:.3g})", s.min, s.q25,
+                     s.median, s.q75, s.max, unit, s.mean);
+}
+
+/// The trunk radii of a grid forest and how many the walls cut.
+std::pair<Summary, std::size_t> trunk_radii(const GridForest& f) {
+  std::vector<double> radii;
+  std::size_t cut = 0;
+  for (const auto& t : f.trunks) {
+    radii.push_back(t.disc.radius);
+    cut += t.cut;
+  }
+  return {summarize(radii), cut};
+}
+
+/// Trunks of a 2D grid without exact geometry (canopy/map/grid_forest.hpp), as JSON.
+json grid_forest_json(const GridForest& f) {
+  const auto [radius, cut] = trunk_radii(f);
+  return json{{"trunks", f.trunks.size()},
+              {"cut_by_walls", cut},
+              {"walls_cells", json::array({f.walls[0], f.walls[1], f.walls[2], f.walls[3]})},
+              {"inside", json{{"lower", vec_json(f.lower)}, {"upper", vec_json(f.upper)}}},
+              {"covered_fraction", f.covered_fraction},
+              {"stats", stats_json(f.stats)},
+              {"radius_m", summary_to_json(radius)},
+              {"band", json{{"x_min", f.band_x_min},
+                            {"x_max", f.band_x_max},
+                            {"covered_fraction", f.band_covered_fraction},
+                            {"stats", stats_json(f.band_stats)}}},
+              {"gaps_m", summary_to_json(summarize(f.gaps))}};
+}
+
+void print_grid_forest(const GridForest& f) {
+  const auto [radius, cut] = trunk_radii(f);
+  std::printf("  walls (fully occupied border rows/columns): %d, %d, %d, %d cells (x-, x+, y-, y+); inside "
+              "[%.6g, %.6g] x [%.6g, %.6g] m, covered %.4f\n",
+              f.walls[0], f.walls[1], f.walls[2], f.walls[3], f.lower[0], f.upper[0], f.lower[1], f.upper[1],
+              f.covered_fraction);
+  std::printf("  trunks (8-connected occupied components inside the walls): %zu, %zu cut by the walls\n",
+              f.trunks.size(), cut);
+  if (f.trunks.empty()) return;
+  std::printf("  trunk radius (from the extent): %s\n", fmt_quartiles(radius, "m").c_str());
+  std::printf("  inside the walls: %s\n", fmt_stats(f.stats).c_str());
+  std::printf("  band x in [%.6g, %.6g) m (the trunks' extent): covered %.4f, %s\n", f.band_x_min, f.band_x_max,
+              f.band_covered_fraction, fmt_stats(f.band_stats).c_str());
+  std::printf("  nearest-neighbour surface gaps: %s\n", fmt_quartiles(summarize(f.gaps), "m").c_str());
+}
+
 void check_resolution(double r) {
   if (!(r > 0) || !std::isfinite(r)) throw InvalidArgument(fmt::format("--resolution must be positive, got {}", r));
 }
@@ -69,8 +129,15 @@ json map_info(const MapData& m, const std::string& path) {
     j["stats"] = stats_json(forest_stats(w));
     json regions = json::array();
     for (const auto& r : w.regions)
-      regions.push_back(json{{"x_min", r.x_min}, {"x_max", r.x_max}, {"stats", stats_json(forest_stats(w, r.x_min, r.x_max))}});
+      regions.push_back(json{{"x_min", r.x_min},
+                             {"x_max", r.x_max},
+                             {"stats", stats_json(forest_stats(w, r.x_min, r.x_max))},
+                             {"covered_fraction", covered_fraction(g, r.x_min, r.x_max)},
+                             {"gaps_m", summary_to_json(summarize(region_gaps(w, r.x_min, r.x_max)))}});
     j["regions"] = regions;
+    j["gaps_m"] = summary_to_json(summarize(nearest_gaps(w.trees)));
+  } else if (g.dim() == 2) {
+    j["grid_forest"] = grid_forest_json(measure_grid_forest(g));
   }
   return j;
 }
@@ -100,8 +167,14 @@ void print_info(const MapData& m, const std::string& path) {
     std::printf("  world: %zu trees, %zu boxes, seed %llu\n", w.trees.size(), w.boxes.size(),
                 static_cast<unsigned long long>(w.seed));
     if (!w.trees.empty()) std::printf("  forest: %s\n", fmt_stats(forest_stats(w)).c_str());
-    for (const auto& r : w.regions)
-      std::printf("  region x in [%.6g, %.6g): %s\n", r.x_min, r.x_max, fmt_stats(forest_stats(w, r.x_min, r.x_max)).c_str());
+    for (const auto& r : w.regions) {
+      std::printf("  region x in [%.6g, %.6g): %s, covered %.4f (raster)\n", r.x_min, r.x_max,
+                  fmt_stats(forest_stats(w, r.x_min, r.x_max)).c_str(), covered_fraction(g, r.x_min, r.x_max));
+      std::printf("    nearest-neighbour surface gaps: %s\n",
+                  fmt_quartiles(summarize(region_gaps(w, r.x_min, r.x_max)), "m").c_str());
+    }
+  } else if (g.dim() == 2) {
+    print_grid_forest(measure_grid_forest(g));
   }
 }
 

@@ -42,6 +42,50 @@ void World::validate() const {
 // ---------------------------------------------------------------------------------------------
 // Statistics
 
+namespace {
+
+/// The nearest-neighbour surface gaps in the order of a sweep over the x-sorted trees (the
+/// order forest_stats sums them in); `order` gets the sweep order.
+std::vector<double> sweep_gaps(const std::vector<Cylinder>& trees, std::vector<std::size_t>& order) {
+  const std::size_t n = trees.size();
+  order.resize(n);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  if (n < 2) return {};
+  // Nearest centre: stop when |dx| exceeds the best so far.
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return trees[a].x < trees[b].x || (trees[a].x == trees[b].x && trees[a].y < trees[b].y);
+  });
+  std::vector<double> gaps(n);
+  for (std::size_t oi = 0; oi < n; ++oi) {
+    const Cylinder& a = trees[order[oi]];
+    double best2 = kInf;
+    std::size_t best = n;
+    auto visit = [&](std::size_t oj) {
+      const Cylinder& b = trees[order[oj]];
+      const double dx = b.x - a.x;
+      if (dx * dx >= best2) return false;
+      const double d2 = dx * dx + (b.y - a.y) * (b.y - a.y);
+      if (d2 < best2) best2 = d2, best = order[oj];
+      return true;
+    };
+    for (std::size_t oj = oi + 1; oj < n && visit(oj);) ++oj;
+    for (std::size_t oj = oi; oj-- > 0 && visit(oj);) {
+    }
+    gaps[oi] = std::sqrt(best2) - a.radius - trees[best].radius;
+  }
+  return gaps;
+}
+
+}  // namespace
+
+std::vector<double> nearest_gaps(const std::vector<Cylinder>& trees) {
+  std::vector<std::size_t> order;
+  const std::vector<double> sweep = sweep_gaps(trees, order);
+  std::vector<double> gaps(sweep.size());
+  for (std::size_t i = 0; i < sweep.size(); ++i) gaps[order[i]] = sweep[i];
+  return gaps;
+}
+
 ForestStats forest_stats(const std::vector<Cylinder>& trees, double area) {
   ForestStats s;
   s.trees = trees.size();
@@ -52,36 +96,12 @@ ForestStats forest_stats(const std::vector<Cylinder>& trees, double area) {
   for (const auto& t : trees) rsum += t.radius;
   s.mean_radius = rsum / static_cast<double>(trees.size());
   s.mean_free_path = 1.0 / (s.density * 2.0 * s.mean_radius);
-  if (trees.size() < 2) return s;
-  // Nearest centre by a sweep over x-sorted trees: stop when |dx| exceeds the best so far.
-  std::vector<std::size_t> order(trees.size());
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-    return trees[a].x < trees[b].x || (trees[a].x == trees[b].x && trees[a].y < trees[b].y);
-  });
+  std::vector<std::size_t> order;
+  const std::vector<double> gaps = sweep_gaps(trees, order);
+  if (gaps.empty()) return s;
   double gap_sum = 0;
-  const std::size_t n = order.size();
-  for (std::size_t oi = 0; oi < n; ++oi) {
-    const Cylinder& a = trees[order[oi]];
-    double best2 = kInf;
-    std::size_t best = n;
-    for (std::size_t oj = oi + 1; oj < n; ++oj) {
-      const Cylinder& b = trees[order[oj]];
-      const double dx = b.x - a.x;
-      if (dx * dx >= best2) break;
-      const double d2 = dx * dx + (b.y - a.y) * (b.y - a.y);
-      if (d2 < best2) best2 = d2, best = order[oj];
-    }
-    for (std::size_t oj = oi; oj-- > 0;) {
-      const Cylinder& b = trees[order[oj]];
-      const double dx = a.x - b.x;
-      if (dx * dx >= best2) break;
-      const double d2 = dx * dx + (b.y - a.y) * (b.y - a.y);
-      if (d2 < best2) best2 = d2, best = order[oj];
-    }
-    gap_sum += std::sqrt(best2) - a.radius - trees[best].radius;
-  }
-  s.corridor_width = gap_sum / static_cast<double>(n);
+  for (double g : gaps) gap_sum += g;
+  s.corridor_width = gap_sum / static_cast<double>(gaps.size());
   return s;
 }
 

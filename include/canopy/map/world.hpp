@@ -94,5 +94,9 @@ ForestStats forest_stats(const World& world);
 ForestStats forest_stats(const World& world, double x_min, double x_max);
 /// The same statistics for a bare list of trees over a given area.
 ForestStats forest_stats(const std::vector<Cylinder>& trees, double area);
+/// Per tree, the distance from its centre to the nearest other centre minus both radii (the
+/// terms whose mean is ForestStats::corridor_width), in the order of `trees`; empty with fewer
+/// than 2 trees.
+std::vector<double> nearest_gaps(const std::vector<Cylinder>& trees);
 
 }  // namespace canopy
