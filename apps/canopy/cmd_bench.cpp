@@ -66,6 +66,16 @@ void finish(const SuiteOutput& out, const CommonFlags& f) {
   exit_code() = out.defects ? kExitFailed : kExitOk;
 }
 
+/// Validates `p`, creates the output directory, runs the suite and finishes with its output.
+template <class Params, class Result>
+void run_suite(const CommonFlags& f, const Params& p,
+               Result (*run)(const Params&, LatticeProvider&, const SuiteProgress&), SuiteOutput (*output)(const Result&)) {
+  p.validate();
+  create_output_dir(f.out_dir);
+  LatticeProvider lattices = cli_lattice_provider(f.quiet);
+  finish(output(run(p, lattices, progress_printer(f.quiet))), f);
+}
+
 /// The mission flags of forest-mission and density-sweep: --mission and overrides of its fields.
 struct MissionFlags {
   std::string mission;  ///< "" = the default mission
@@ -137,10 +147,7 @@ void add_dispersion_sweep(CLI::App* b) {
       ->capture_default_str();
   c->add_flag("--lazy", [p](std::int64_t) { p->check = CheckMode::lazy; }, "lazy collision checking");
   c->callback([f, p] {
-    p->validate();
-    create_output_dir(f->out_dir);
-    LatticeProvider lattices = cli_lattice_provider(f->quiet);
-    finish(dispersion_sweep_output(run_dispersion_sweep(*p, lattices, progress_printer(f->quiet))), *f);
+    run_suite(*f, *p, run_dispersion_sweep, dispersion_sweep_output);
   });
 }
 
@@ -160,10 +167,7 @@ void add_speed(CLI::App* b) {
       ->default_str("data/lattices/test2d.yaml");
   c->callback([f, p, repeats, seeds] {
     if (seeds->count()) p->repeats = *repeats;
-    p->validate();
-    create_output_dir(f->out_dir);
-    LatticeProvider lattices = cli_lattice_provider(f->quiet);
-    finish(speed_output(run_speed(*p, lattices, progress_printer(f->quiet))), *f);
+    run_suite(*f, *p, run_speed, speed_output);
   });
 }
 
@@ -194,10 +198,7 @@ void add_forest_mission(CLI::App* b) {
       p->world = corridor_forest(w->length, w->width);
     }
     m->apply(p->comparison);
-    p->validate();
-    create_output_dir(f->out_dir);
-    LatticeProvider lattices = cli_lattice_provider(f->quiet);
-    finish(forest_mission_output(run_forest_mission(*p, lattices, progress_printer(f->quiet))), *f);
+    run_suite(*f, *p, run_forest_mission, forest_mission_output);
   });
 }
 
@@ -219,10 +220,7 @@ void add_density_sweep(CLI::App* b) {
   mission_options(c, *m, p->comparison);
   c->callback([f, p, m] {
     m->apply(p->comparison);
-    p->validate();
-    create_output_dir(f->out_dir);
-    LatticeProvider lattices = cli_lattice_provider(f->quiet);
-    finish(density_sweep_output(run_density_sweep(*p, lattices, progress_printer(f->quiet))), *f);
+    run_suite(*f, *p, run_density_sweep, density_sweep_output);
   });
 }
 

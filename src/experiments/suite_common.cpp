@@ -259,6 +259,17 @@ std::string budget_text(const MissionFile& m) {
                      static_cast<std::uint64_t>(std::llround(mc.budget_ms / mc.work.ms_per_check)));
 }
 
+json mission_summary(const std::string& suite, const MissionFlights& f, std::uint64_t first_seed, std::size_t seeds) {
+  const std::vector<std::string> lattices = f.planners.empty() ? std::vector<std::string>{} : f.planners.front().spec.lattices;
+  return {{"suite", suite},
+          {"seeds", seeds},
+          {"first_seed", first_seed},
+          {"mission", f.mission.source},
+          {"lattices", lattices},
+          {"slower_families",
+           lattices.size() > 1 ? std::vector<std::string>(lattices.begin() + 1, lattices.end()) : std::vector<std::string>{}}};
+}
+
 json mission_setup_json(const MissionFlights& f) {
   const SimConfig& s = f.mission.sim;
   const MissionConfig& mc = s.mission;

@@ -107,16 +107,7 @@ SuiteOutput density_sweep_output(const DensitySweepResult& res) {
                   std::to_string(r.dispersion_switches), std::to_string(r.collision_checks), r.message});
   }
 
-  json summary;
-  summary["suite"] = kSuite;
-  summary["seeds"] = ns;
-  summary["first_seed"] = p.first_seed;
-  summary["mission"] = f.mission.source;
-  summary["lattices"] = np ? json(f.planners.front().spec.lattices) : json::array();
-  summary["slower_families"] =
-      np && f.planners.front().spec.lattices.size() > 1
-          ? json(std::vector<std::string>(f.planners.front().spec.lattices.begin() + 1, f.planners.front().spec.lattices.end()))
-          : json::array();
+  json summary = mission_summary(kSuite, f, p.first_seed, ns);
   summary["axis"] = by_density ? "trees_per_m2" : "corridor_width";
   summary["targets"] = res.targets;
   if (!by_density) summary["corridors"] = res.targets;

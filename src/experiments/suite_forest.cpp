@@ -206,16 +206,7 @@ SuiteOutput forest_mission_output(const ForestMissionResult& res) {
                         {"dispersion_vs_x", disp_x}});
   }
 
-  json summary;
-  summary["suite"] = kSuite;
-  summary["seeds"] = ns;
-  summary["first_seed"] = p.first_seed;
-  summary["mission"] = f.mission.source;
-  summary["lattices"] = np ? json(f.planners.front().spec.lattices) : json::array();
-  summary["slower_families"] =
-      np && f.planners.front().spec.lattices.size() > 1
-          ? json(std::vector<std::string>(f.planners.front().spec.lattices.begin() + 1, f.planners.front().spec.lattices.end()))
-          : json::array();
+  json summary = mission_summary(kSuite, f, p.first_seed, ns);
   summary["world"] = p.world_name;
   summary["time"] = grid;
   json setup = mission_setup_json(f);

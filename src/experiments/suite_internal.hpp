@@ -59,6 +59,10 @@ void count_mission_defects(const MissionFlights& f, SuiteOutput& out);
 std::string outcome_name(const MissionRun& run);
 /// "budget B ms = N checks per replan" of the mission.
 std::string budget_text(const MissionFile& mission);
+/// The head of a mission suite's summary.json: suite, seeds, first_seed, mission, lattices
+/// (of the first planner) and slower_families (those after its first).
+nlohmann::json mission_summary(const std::string& suite, const MissionFlights& f, std::uint64_t first_seed,
+                               std::size_t seeds);
 /// The mission settings every planner flew (summary.json "setup"), with the planners' limits.
 nlohmann::json mission_setup_json(const MissionFlights& f);
 
