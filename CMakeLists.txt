@@ -18,6 +18,7 @@ option(CANOPY_WERROR "Treat warnings as errors" OFF)
 option(CANOPY_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang; implies the sanitizers)" OFF)
 option(CANOPY_BUILD_HEAVY_TESTS "Build the heavy (*_heavy_test.cpp) tests and the install test" ON)
 option(CANOPY_PCH "Precompiled headers for the heavy third-party headers (tests, the canopy command)" ON)
+option(CANOPY_BUILD_ROS "Build the ROS 1 node (ros/) when Debian's roscpp and message headers are found" ON)
 
 include(GNUInstallDirs)
 include(cmake/CanopyModules.cmake)
@@ -53,6 +54,10 @@ endif()
 if(CANOPY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(CANOPY_BUILD_ROS)
+  add_subdirectory(ros)
 endif()
 
 if(CANOPY_BUILD_BENCH)

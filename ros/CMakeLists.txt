@@ -1,0 +1,38 @@
+# The ROS 1 node (README "ROS 1 node"; docs/architecture.md "ROS 1 node"), built when Debian's
+# roscpp and the message headers are there (scripts/setup.sh installs them).
+#
+# Only roscpp is found as a CMake package. The message packages' configs (nav_msgs, ...) load
+# catkin, which runs the first python3 on PATH, turns BUILD_SHARED_LIBS on, calls
+# enable_testing() and creates a devel space for the whole project; their headers are all we
+# need, so they are found as headers.
+find_package(roscpp CONFIG QUIET)
+find_package(Threads REQUIRED)
+set(canopy_ros_missing "")
+if(NOT roscpp_FOUND)
+  list(APPEND canopy_ros_missing "roscpp (libroscpp-dev)")
+endif()
+foreach(header std_msgs/Header.h geometry_msgs/PoseStamped.h nav_msgs/OccupancyGrid.h nav_msgs/Odometry.h nav_msgs/Path.h
+               trajectory_msgs/MultiDOFJointTrajectory.h visualization_msgs/MarkerArray.h)
+  string(MAKE_C_IDENTIFIER ${header} var)
+  find_path(CANOPY_ROS_${var} ${header})
+  if(NOT CANOPY_ROS_${var})
+    list(APPEND canopy_ros_missing ${header})
+  endif()
+endforeach()
+if(canopy_ros_missing)
+  message(STATUS "ROS 1 node skipped: not found: ${canopy_ros_missing} (scripts/setup.sh installs Debian's ROS packages)")
+  return()
+endif()
+message(STATUS "ROS 1 node: canopy_ros_node (roscpp ${roscpp_VERSION})")
+
+# canopy side, C++20, no ROS type: conversions, checks and the replanning loop driven by messages.
+# canopy's modules are linked PRIVATE so that their C++20 requirement does not reach the ROS side
+# (its public header, online_replanner.hpp, is plain C++17).
+add_library(canopy_ros_core STATIC src/convert.cpp src/online_replanner.cpp)
+target_include_directories(canopy_ros_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(canopy_ros_core PRIVATE canopy::experiments yaml-cpp fmt::fmt PUBLIC Threads::Threads)
+canopy_warnings(canopy_ros_core)
+
+if(CANOPY_BUILD_TESTS)
+  add_subdirectory(test)
+endif()
