@@ -33,6 +33,32 @@ target_include_directories(canopy_ros_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/sr
 target_link_libraries(canopy_ros_core PRIVATE canopy::experiments yaml-cpp fmt::fmt PUBLIC Threads::Threads)
 canopy_warnings(canopy_ros_core)
 
+# ROS side, C++17: ROS 1's generated message headers do not compile as C++20
+# (std::allocator<void>::rebind).
+add_library(canopy_ros_adapter STATIC src/ros_params.cpp)
+set_target_properties(canopy_ros_adapter PROPERTIES CXX_STANDARD 17)
+target_include_directories(canopy_ros_adapter SYSTEM PUBLIC ${roscpp_INCLUDE_DIRS})
+target_link_libraries(canopy_ros_adapter PUBLIC canopy_ros_core ${roscpp_LIBRARIES})
+canopy_warnings(canopy_ros_adapter)
+
+add_executable(canopy_ros_node src/ros_node.cpp)
+set_target_properties(canopy_ros_node PROPERTIES CXX_STANDARD 17)
+target_link_libraries(canopy_ros_node PRIVATE canopy_ros_adapter)
+canopy_warnings(canopy_ros_node)
+
+# A ROS package in the build tree (package.xml and launch/ beside the executable), so that
+# ROS_PACKAGE_PATH=<build>/ros lets `roslaunch canopy_ros canopy.launch` find the node.
+configure_file(package.xml ${CMAKE_CURRENT_BINARY_DIR}/package.xml COPYONLY)
+configure_file(launch/canopy.launch ${CMAKE_CURRENT_BINARY_DIR}/launch/canopy.launch COPYONLY)
+
+# Installed as a ROS package: the executable in bin/ (where it finds share/canopy/data) and a
+# link to it in share/canopy_ros/, where roslaunch looks for the package's executables.
+install(TARGETS canopy_ros_node RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES package.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/canopy_ros)
+install(DIRECTORY launch DESTINATION ${CMAKE_INSTALL_DATADIR}/canopy_ros)
+install(CODE "file(CREATE_LINK ../../${CMAKE_INSTALL_BINDIR}/canopy_ros_node
+  \$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_DATADIR}/canopy_ros/canopy_ros_node SYMBOLIC)")
+
 if(CANOPY_BUILD_TESTS)
   add_subdirectory(test)
 endif()

@@ -10,6 +10,10 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   python3 python3-matplotlib python3-numpy
   clang libclang-rt-14-dev
+  # the ROS 1 node (ros/): roscpp and the message headers; roscore, roslaunch and rosbag for its
+  # test and for replaying bags
+  libroscpp-dev libstd-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libtrajectory-msgs-dev
+  libvisualization-msgs-dev python3-roslaunch rosout python3-rosbag
 )
 
 missing=()

@@ -22,3 +22,13 @@ target_link_libraries(canopy_ros_core_tests PRIVATE canopy_ros_core canopy_ros_t
 target_compile_definitions(canopy_ros_core_tests PRIVATE ${canopy_ros_test_definitions})
 canopy_warnings(canopy_ros_core_tests)
 gtest_discover_tests(canopy_ros_core_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ros TIMEOUT 300)
+
+add_executable(canopy_ros_node_tests node_test.cpp params_test.cpp)
+set_target_properties(canopy_ros_node_tests PROPERTIES CXX_STANDARD 17)
+target_link_libraries(canopy_ros_node_tests PRIVATE canopy_ros_adapter canopy_ros_test_support GTest::gtest GTest::gtest_main)
+target_compile_definitions(canopy_ros_node_tests PRIVATE ${canopy_ros_test_definitions}
+                           CANOPY_ROS_NODE_EXE="$<TARGET_FILE:canopy_ros_node>")
+add_dependencies(canopy_ros_node_tests canopy_ros_node)
+canopy_warnings(canopy_ros_node_tests)
+gtest_discover_tests(canopy_ros_node_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES LABELS ros TIMEOUT 180 RUN_SERIAL TRUE)
