@@ -4,6 +4,9 @@
 // message of each kind (twice), and stops everything it started. Also replays the authors'
 // forest bag (skipped without ../shared/data/reference) and checks the launch file.
 //
+// Logs (roscore, the node, rosbag) stay in <build>/ros-test/<pid>/ when a test fails or
+// CANOPY_ROS_TEST_KEEP_LOGS is set.
+//
 // Every process started here runs in its own process group with standard input closed and an
 // environment variable naming this run; teardown stops the groups and then checks /proc that
 // no process of this run is left (killing stragglers by pid).
@@ -316,7 +319,7 @@ class RosNode : public ::testing::Test {
     for (pid_t p : left) kill(p, SIGKILL);
     EXPECT_TRUE(left.empty()) << left.size() << " process(es) of this run were left over and killed";
     stop_watchdog();
-    if (!::testing::UnitTest::GetInstance()->Failed()) {
+    if (!::testing::UnitTest::GetInstance()->Failed() && !std::getenv("CANOPY_ROS_TEST_KEEP_LOGS")) {
       std::error_code ec;
       fs::remove_all(run_dir_, ec);
     } else {
