@@ -107,12 +107,18 @@ GoalMessage goal_at(double x, double y) {
   return g;
 }
 
-TEST(OnlineReplanner, StartsOnMapOdometryAndGoalAndPublishesVerifiedTrajectories) {
+/// A started replanner on a forest map, with fake outputs.
+class OnlineReplannerTest : public ::testing::Test {
+ protected:
+  void SetUp() override { node.start(); }
+  void TearDown() override { node.stop(); }
   const test::ForestMap map = test::forest_map(3);
   FakeOutputs out;
-  OnlineReplanner node(test_settings(), out);
+  OnlineReplanner node{test_settings(), out};
+};
+
+TEST_F(OnlineReplannerTest, StartsOnMapOdometryAndGoalAndPublishesVerifiedTrajectories) {
   EXPECT_NE(node.describe().find("timing wall"), std::string::npos) << node.describe();
-  node.start();
   node.on_map(grid_message(map));
   node.on_goal(goal_at(map.goal_x, map.goal_y));
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -136,14 +142,9 @@ TEST(OnlineReplanner, StartsOnMapOdometryAndGoalAndPublishesVerifiedTrajectories
   EXPECT_TRUE(std::any_of(ms.begin(), ms.end(), [](const MarkerOutput& m) {
     return m.ns == "dispersion" && m.text.find("dispersion") != std::string::npos;
   }));
-  node.stop();
 }
 
-TEST(OnlineReplanner, ReportsEachKindOfBadMessageOnceAndKeepsItsState) {
-  const test::ForestMap map = test::forest_map(3);
-  FakeOutputs out;
-  OnlineReplanner node(test_settings(), out);
-  node.start();
+TEST_F(OnlineReplannerTest, ReportsEachKindOfBadMessageOnceAndKeepsItsState) {
   node.on_map(grid_message(map));
   node.on_odometry(odometry_at(map.start_x, map.start_y));
   node.on_goal(goal_at(map.goal_x, map.goal_y));
@@ -183,14 +184,9 @@ TEST(OnlineReplanner, ReportsEachKindOfBadMessageOnceAndKeepsItsState) {
   node.on_goal(goal_at(map.goal_x, map.goal_y));  // the same goal: accepted, no new mission
   node.on_goal(goal_at(100, 100));
   EXPECT_EQ(out.count("[goal_outside_map:"), 1);
-  node.stop();
 }
 
-TEST(OnlineReplanner, WaitsForTheRobotToStopAndBrakesBeforeANewGoal) {
-  const test::ForestMap map = test::forest_map(3);
-  FakeOutputs out;
-  OnlineReplanner node(test_settings(), out);
-  node.start();
+TEST_F(OnlineReplannerTest, WaitsForTheRobotToStopAndBrakesBeforeANewGoal) {
   node.on_map(grid_message(map));
   node.on_goal(goal_at(map.goal_x, map.goal_y));
   OdometryMessage moving = odometry_at(map.start_x, map.start_y);
@@ -203,8 +199,7 @@ TEST(OnlineReplanner, WaitsForTheRobotToStopAndBrakesBeforeANewGoal) {
   node.on_goal(goal_at(map.start_x, map.start_y + 1.5));  // inside the forest's clear zone
   ASSERT_TRUE(wait_for([&] { return out.count("mission ended (a new goal arrived)") == 1; }, 5)) << out.all_logs();
   ASSERT_TRUE(wait_for([&] { return out.count("mission from") == 2; }, 20)) << out.all_logs();
-  node.stop();
-  node.stop();  // idempotent
+  node.stop();  // idempotent: TearDown stops it again
 }
 
 TEST(OnlineReplanner, RejectsBadSettingsAndMissionsWithAClearMessage) {
