@@ -19,21 +19,17 @@
 namespace canopy_ros {
 namespace {
 
-geometry_msgs::Vector3 vector3(const Vec3& v) {
-  geometry_msgs::Vector3 out;
+/// geometry_msgs::Point or geometry_msgs::Vector3 from a Vec3.
+template <class Msg>
+Msg xyz(const Vec3& v) {
+  Msg out;
   out.x = v.x;
   out.y = v.y;
   out.z = v.z;
   return out;
 }
-
-geometry_msgs::Point point(const Vec3& v) {
-  geometry_msgs::Point out;
-  out.x = v.x;
-  out.y = v.y;
-  out.z = v.z;
-  return out;
-}
+geometry_msgs::Vector3 vector3(const Vec3& v) { return xyz<geometry_msgs::Vector3>(v); }
+geometry_msgs::Point point(const Vec3& v) { return xyz<geometry_msgs::Point>(v); }
 
 Vec3 vec3(const geometry_msgs::Point& p) { return Vec3{p.x, p.y, p.z}; }
 Vec3 vec3(const geometry_msgs::Vector3& p) { return Vec3{p.x, p.y, p.z}; }
