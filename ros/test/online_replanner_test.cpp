@@ -202,6 +202,44 @@ TEST_F(OnlineReplannerTest, WaitsForTheRobotToStopAndBrakesBeforeANewGoal) {
   node.stop();  // idempotent: TearDown stops it again
 }
 
+TEST_F(OnlineReplannerTest, BrakesToRestWhenAWallLeavesNoPlan) {
+  node.on_map(grid_message(map));
+  node.on_odometry(odometry_at(map.start_x, map.start_y));
+  node.on_goal(goal_at(map.goal_x, map.goal_y));
+  ASSERT_TRUE(wait_for([&] {
+    const auto ts = out.trajectories();
+    return ts.size() >= 4 && std::hypot(ts.back().points.front().velocity.x, ts.back().points.front().velocity.y) > 1.0;
+  }, 20)) << out.all_logs();
+  // The robot flies; a wall across the whole map appears beyond where its published trajectory
+  // (committed part and braking) reaches, so the goal cannot be reached any more. (2.5 m more:
+  // a cycle running now commits one more period verified on the old map, so the wall must not
+  // be in known-free space that a commit already relies on.)
+  double reach = 0;
+  for (const auto& p : out.trajectories().back().points) reach = std::max(reach, p.position.x);
+  const int wall = static_cast<int>(std::ceil((reach + 2.5) / map.resolution));
+  const double wall_x = wall * map.resolution;
+  test::ForestMap walled = map;
+  for (int j = 0; j < walled.height; ++j)
+    for (int i = wall; i < wall + 3; ++i) walled.data[static_cast<std::size_t>(i + walled.width * j)] = 100;
+  const std::size_t first_walled = out.trajectories().size();
+  node.on_map(grid_message(walled));
+  ASSERT_TRUE(wait_for([&] { return out.count("following the verified braking trajectory") > 0; }, 15)) << out.all_logs();
+  // Planning fails, the robot follows its verified braking trajectory: it comes to rest before the wall.
+  ASSERT_TRUE(wait_for([&] {
+    const auto ts = out.trajectories();
+    if (ts.size() < first_walled + 2) return false;
+    for (const auto& p : ts.back().points)
+      if (std::hypot(p.velocity.x, p.velocity.y) > 1e-9) return false;
+    return true;
+  }, 15)) << out.all_logs();
+  const auto ts = out.trajectories();
+  for (std::size_t i = first_walled; i < ts.size(); ++i) {
+    const auto check = test::check_trajectory(walled, ts[i].points, 0.25, kLattice, false, 0, 0);
+    EXPECT_TRUE(check.ok) << "trajectory " << i << ": " << check.report;
+    for (const auto& p : ts[i].points) EXPECT_LT(p.position.x, wall_x - 0.25);
+  }
+}
+
 TEST(OnlineReplanner, RejectsBadSettingsAndMissionsWithAClearMessage) {
   FakeOutputs out;
   NodeSettings s = test_settings();
