@@ -79,7 +79,7 @@ foreach(dir ${module_dirs})
       add_dependencies(${exe} canopy_cli)
     endif()
     gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 60
-      PROPERTIES LABELS "${kind};${module}" TIMEOUT 900)
+      PROPERTIES LABELS "${kind}" TIMEOUT 900)
   endforeach()
 endforeach()
 

@@ -261,10 +261,32 @@ std::vector<CellIndex> expand_path(const std::vector<CellIndex>& points) {
   return out;
 }
 
+double remaining_length(const std::vector<VecX>& path, const VecX& from) {
+  if (path.empty()) return kInf;
+  if (path.size() == 1) return (path[0] - from).norm();
+  double best = kInf, best_rest = 0;
+  std::vector<double> tail(path.size(), 0.0);  // length from waypoint i to the end
+  for (std::size_t i = path.size() - 1; i-- > 0;) tail[i] = tail[i + 1] + (path[i + 1] - path[i]).norm();
+  for (std::size_t i = 0; i + 1 < path.size(); ++i) {
+    const VecX ab = path[i + 1] - path[i];
+    const double len2 = ab.squaredNorm();
+    const double t = len2 > 0 ? std::clamp((from - path[i]).dot(ab) / len2, 0.0, 1.0) : 0.0;
+    const VecX q = path[i] + t * ab;
+    const double d = (from - q).norm();
+    if (d < best) {
+      best = d;
+      best_rest = (path[i + 1] - q).norm() + tail[i + 1];
+    }
+  }
+  return best + best_rest;
+}
+
 void GlobalPlannerOptions::validate() const {
   if (!(resolution > 0) || !std::isfinite(resolution))
     throw InvalidArgument("global planner: resolution must be positive");
   if (!(replan_period > 0)) throw InvalidArgument("global planner: replan_period must be positive");
+  if (!(switch_margin >= 0) || !std::isfinite(switch_margin))
+    throw InvalidArgument("global planner: switch_margin must be finite and >= 0");
 }
 
 GlobalPlanner::GlobalPlanner(GlobalPlannerOptions options) : opt_(options) { opt_.validate(); }

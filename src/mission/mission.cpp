@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <fmt/format.h>
 
 #include "canopy/core/error.hpp"
@@ -163,11 +164,17 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   grown.policy().unknown_is_occupied = false;
   grown.policy().outside_is_occupied = true;
   grown = planning_map(grown, cfg_.robot_radius, cfg_.collision);
-  if (!global_.found || now_ - last_global_ >= cfg_.global.replan_period - 1e-9 ||
-      global_planner_.blocked(grown, global_)) {
-    global_ = global_planner_.plan(grown, start_pos, goal_);
+  const bool blocked = global_.found && global_planner_.blocked(grown, global_);
+  if (!global_.found || blocked || now_ - last_global_ >= cfg_.global.replan_period - 1e-9) {
+    GlobalPath fresh = global_planner_.plan(grown, start_pos, goal_);
+    // Hysteresis: a free path is kept unless the new one is clearly shorter than what is left of it.
+    const bool keep = global_.found && !blocked && fresh.found &&
+                      remaining_length(global_.waypoints, start_pos) <= fresh.length + cfg_.global.switch_margin;
+    if (!keep) {
+      global_ = std::move(fresh);
+      rec.global_replanned = true;
+    }
     last_global_ = now_;
-    rec.global_replanned = true;
   }
   rec.global_length = global_.length;
 
@@ -182,6 +189,18 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   // Cells no accepted plan can enter: the obstacle-aware heuristic's map (planning work: the
   // planner charges its distance field; this inflation is map-side like the planning map).
   const OccupancyGrid forbidden = forbidden_map(window, cfg_.robot_radius);
+  // The window's known obstacles alone (unknown and outside free), grown like the planning map:
+  // what the target's braking must clear. Built on first use.
+  std::optional<OccupancyGrid> obstacles;
+  auto obstacles_only = [&]() -> const OccupancyGrid& {
+    if (!obstacles) {
+      OccupancyGrid w = window;
+      w.policy().unknown_is_occupied = false;
+      w.policy().outside_is_occupied = false;
+      obstacles = planning_map(w, cfg_.robot_radius, cfg_.collision);
+    }
+    return *obstacles;
+  };
   window.policy().unknown_is_occupied = true;
   OccupancyGrid safe = planning_map(window, cfg_.robot_radius, cfg_.collision);
   const double step = collision_step(known.resolution(), cfg_.collision);
@@ -218,9 +237,14 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
         const VecX d = rec.local_goal - start_pos;
         u = d.norm() > 1e-9 ? VecX(d / d.norm()) : VecX::Zero(dim_);
       }
+      // The cruise speed there is capped so that the target can still brake to rest along the
+      // path within the window's known obstacles (unknown counted free): no target aims at a
+      // trunk at full speed.
       double speed = cfg_.cruise_fraction * box_speed(u, dyn.limits.vmax);
       if (rec.local_goal_is_mission_goal)
         speed = cfg_.stop_at_goal ? 0.0 : pass_speed(safe, rec.local_goal, u, speed, brake_, order_, step);
+      else if (cfg_.braking_target)
+        speed = pass_speed(obstacles_only(), rec.local_goal, u, speed, dyn.limits, order_, step);
       State target = State::at_rest(rec.local_goal, order_);
       for (int i = 0; i < dim_; ++i) target(1, i) = speed * u[i];
       rec.target_velocity = target.vel();

@@ -154,7 +154,8 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   }
   if (auto n = root["stop_speed"]) mc.stop_speed = r.number(n, "stop_speed", 0);
   if (auto g = root["global"]) {
-    r.check_keys(g, "global", {"resolution", "algorithm", "replan_period"});
+    r.check_keys(g, "global", {"resolution", "algorithm", "replan_period", "switch_margin"});
+    if (auto n = g["switch_margin"]) mc.global.switch_margin = r.number(n, "global.switch_margin", 0, false);
     if (auto n = g["resolution"]) mc.global.resolution = r.number(n, "global.resolution", 0);
     if (auto n = g["replan_period"]) mc.global.replan_period = r.number(n, "global.replan_period", 0);
     if (auto n = g["algorithm"]) {

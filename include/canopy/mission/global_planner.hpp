@@ -48,6 +48,10 @@ struct GridPath {
 /// Shortest path between two free cells; not found when either is blocked or no path exists.
 GridPath grid_search(const BinaryGrid& grid, const CellIndex& start, const CellIndex& goal, GridSearch algorithm);
 
+/// Length [m] of `path` from the point nearest to `from` to its end, plus the distance from
+/// `from` to that point (infinity for an empty path).
+double remaining_length(const std::vector<VecX>& path, const VecX& from);
+
 /// Every cell of a path in order (the runs between its points expanded), for validation.
 std::vector<CellIndex> expand_path(const std::vector<CellIndex>& points);
 
@@ -55,6 +59,10 @@ struct GlobalPlannerOptions {
   double resolution = 0.25;       ///< coarse cell size [m]
   GridSearch algorithm = GridSearch::jps;
   double replan_period = 1.0;     ///< [s]; also replanned at once when the path becomes blocked
+  /// Hysteresis of the periodic replan: a path that is still free is kept unless the new one is
+  /// shorter than its remaining length by more than this [m] (a blocked path is always
+  /// replaced). Keeps the local goal from flipping between the sides of a trunk.
+  double switch_margin = 1.0;
   void validate() const;
 };
 

@@ -62,6 +62,9 @@ struct MissionConfig {
   /// Target objective: the cruise speed at the local goal, as a fraction of the fastest speed
   /// the planner's per-axis limits allow along the global path there.
   double cruise_fraction = 1.0;
+  /// Target objective: cap the cruise speed at the local goal so that braking from it along the
+  /// path stays clear of the known obstacles in the window.
+  bool braking_target = true;
   /// Target objective: final-segment shots are tried from states within this of the target [m].
   double shot_radius = 10.0;
   /// Target objective: a plan may also end in the goal ball without reaching the target, at
