@@ -128,6 +128,7 @@ json map_info(const MapData& m, const std::string& path) {
   if (m.world) {
     const World& w = *m.world;
     j["trees"] = w.trees.size();
+    j["spheres"] = w.spheres.size();
     j["boxes"] = w.boxes.size();
     j["seed"] = w.seed;
     j["stats"] = stats_json(forest_stats(w));
@@ -169,7 +170,7 @@ void print_info(const MapData& m, const std::string& path) {
   if (m.goal) std::printf("  goal %s%s\n", pos(*m.goal).c_str(), g.blocked(*m.goal) ? " (in a blocked cell)" : "");
   if (m.world) {
     const World& w = *m.world;
-    std::printf("  world: %zu trees, %zu boxes, seed %llu\n", w.trees.size(), w.boxes.size(),
+    std::printf("  world: %zu trees, %zu spheres, %zu boxes, seed %llu\n", w.trees.size(), w.spheres.size(), w.boxes.size(),
                 static_cast<unsigned long long>(w.seed));
     if (!w.trees.empty()) std::printf("  forest: %s\n", fmt_stats(forest_stats(w)).c_str());
     for (const auto& r : w.regions) {
@@ -294,10 +295,12 @@ void add_plot(CLI::App& parent) {
     }
     if (m.world) {
       const World& w = *m.world;
-      json trees = json::array(), boxes = json::array();
+      json trees = json::array(), spheres = json::array(), boxes = json::array();
       for (const auto& t : w.trees) trees.push_back(json::array({t.x, t.y, t.radius}));
+      for (const auto& s : w.spheres) spheres.push_back(json::array({s.centre[0], s.centre[1], s.radius}));
       for (const auto& b : w.boxes) boxes.push_back(json::array({b.lower[0], b.lower[1], b.upper[0], b.upper[1]}));
-      data["world"] = json{{"lower", vec_json(w.lower)}, {"upper", vec_json(w.upper)}, {"trees", trees}, {"boxes", boxes}};
+      data["world"] = json{{"lower", vec_json(w.lower)}, {"upper", vec_json(w.upper)}, {"trees", trees},
+                           {"spheres", spheres}, {"boxes", boxes}};
     }
     make_figure("world", data, o->out);
     std::printf("wrote %s\n", o->out.c_str());

@@ -38,6 +38,8 @@ def main(data_path, out_path):
         world = d["world"]
         for x, y, r in world["trees"]:
             ax.add_patch(Circle((x, y), r, facecolor="#2e6b30", edgecolor="#173d18", linewidth=0.4))
+        for x, y, r in world.get("spheres", []):
+            ax.add_patch(Circle((x, y), r, facecolor="#7fbf7b", edgecolor="#2e6b30", linewidth=0.4, alpha=0.45))
         for x0, y0, x1, y1 in world["boxes"]:
             ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, facecolor="#555555", edgecolor="black", linewidth=0.4))
         ax.add_patch(Rectangle((world["lower"][0], world["lower"][1]), world["upper"][0] - world["lower"][0],

@@ -25,6 +25,15 @@ void World::validate() const {
     const auto& t = trees[i];
     if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.radius) || !(t.radius > 0))
       throw InvalidArgument(fmt::format("tree {} must have finite x, y and a positive radius", i));
+    if (t.full_height()) continue;
+    if (dim == 2) throw InvalidArgument(fmt::format("tree {} has a z range in a 2D world", i));
+    if (!std::isfinite(t.z_min) || !std::isfinite(t.z_max) || !(t.z_min <= t.z_max))
+      throw InvalidArgument(fmt::format("tree {} needs a finite z range with z_min <= z_max (or the full height)", i));
+  }
+  for (std::size_t i = 0; i < spheres.size(); ++i) {
+    const auto& s = spheres[i];
+    if (s.centre.size() != dim || !s.centre.allFinite() || !std::isfinite(s.radius) || !(s.radius > 0))
+      throw InvalidArgument(fmt::format("sphere {} must have a finite centre of {} values and a positive radius", i, dim));
   }
   for (std::size_t i = 0; i < boxes.size(); ++i) {
     const auto& b = boxes[i];
@@ -121,9 +130,22 @@ ForestStats forest_stats(const World& world) {
 // ---------------------------------------------------------------------------------------------
 // Geometry
 
+std::size_t obstacle_count(const World& world) { return world.trees.size() + world.spheres.size() + world.boxes.size(); }
+
 double obstacle_distance(const World& world, const VecX& p) {
   double best = kInf;
-  for (const auto& t : world.trees) best = std::min(best, std::hypot(p[0] - t.x, p[1] - t.y) - t.radius);
+  for (const auto& t : world.trees) {
+    const double radial = std::hypot(p[0] - t.x, p[1] - t.y) - t.radius;
+    if (world.dim == 2 || t.full_height()) {
+      best = std::min(best, radial);
+      continue;
+    }
+    // Finite cylinder: outside both the radial and the axial slab, the nearest point is on
+    // the rim; otherwise the larger of the two signed distances.
+    const double axial = std::max(t.z_min - p[2], p[2] - t.z_max);
+    best = std::min(best, radial > 0 && axial > 0 ? std::hypot(radial, axial) : std::max(radial, axial));
+  }
+  for (const auto& s : world.spheres) best = std::min(best, (p - s.centre).norm() - s.radius);
   for (const auto& b : world.boxes) {
     double out2 = 0, in = kInf;
     for (int k = 0; k < world.dim; ++k) {
@@ -170,12 +192,33 @@ OccupancyGrid rasterize(const World& world, double resolution) {
     int i0, i1, j0, j1;
     range(0, t.x - t.radius, t.x + t.radius, i0, i1);
     range(1, t.y - t.radius, t.y + t.radius, j0, j1);
+    int k0 = 0, k1 = nz - 1;
+    if (dim == 3 && !t.full_height()) {
+      range(2, t.z_min, t.z_max, k0, k1);
+      while (k0 <= k1 && cell_hi(2, k0) < t.z_min) ++k0;
+      while (k1 >= k0 && cell_lo(2, k1) > t.z_max) --k1;
+    }
     for (int j = j0; j <= j1; ++j) {
       const double dy = std::max({cell_lo(1, j) - t.y, t.y - cell_hi(1, j), 0.0});
       for (int i = i0; i <= i1; ++i) {
         const double dx = std::max({cell_lo(0, i) - t.x, t.x - cell_hi(0, i), 0.0});
         if (dx * dx + dy * dy > t.radius * t.radius) continue;
-        for (int k = 0; k < nz; ++k) grid.set({i, j, k}, Cell::occupied);
+        for (int k = k0; k <= k1; ++k) grid.set({i, j, k}, Cell::occupied);
+      }
+    }
+  }
+  for (const auto& s : world.spheres) {
+    int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+    for (int k = 0; k < dim; ++k) range(k, s.centre[k] - s.radius, s.centre[k] + s.radius, lo[k], hi[k]);
+    const double r2 = s.radius * s.radius;
+    for (int k = lo[2]; k <= hi[2]; ++k) {
+      const double dz = dim == 3 ? std::max({cell_lo(2, k) - s.centre[2], s.centre[2] - cell_hi(2, k), 0.0}) : 0.0;
+      for (int j = lo[1]; j <= hi[1]; ++j) {
+        const double dy = std::max({cell_lo(1, j) - s.centre[1], s.centre[1] - cell_hi(1, j), 0.0});
+        for (int i = lo[0]; i <= hi[0]; ++i) {
+          const double dx = std::max({cell_lo(0, i) - s.centre[0], s.centre[0] - cell_hi(0, i), 0.0});
+          if (dx * dx + dy * dy + dz * dz <= r2) grid.set({i, j, k}, Cell::occupied);
+        }
       }
     }
   }
@@ -231,7 +274,8 @@ std::string stats_fields(const ForestStats& s) {
 World parse_world(const std::string& text, const std::string& file) {
   const YAML::Node root = load_yaml_text(text, file);
   if (!root.IsMap()) throw FormatError(file, "", "a canopy world must be a YAML mapping");
-  check_keys(root, {"format", "dim", "bounds", "start", "goal", "seed", "trees", "boxes", "regions", "stats", "generator"},
+  check_keys(root,
+             {"format", "dim", "bounds", "start", "goal", "seed", "trees", "spheres", "boxes", "regions", "stats", "generator"},
              file, "");
   if (root["format"] && as_string(root["format"], file, "format") != "canopy_world")
     throw FormatError(file, "format", fmt::format("expected 'canopy_world', got '{}'", root["format"].Scalar()));
@@ -256,9 +300,30 @@ World parse_world(const std::string& text, const std::string& file) {
     w.trees.reserve(trees.size());
     for (std::size_t i = 0; i < trees.size(); ++i) {
       const std::string f = fmt::format("trees[{}]", i);
-      const VecX t = as_vector(trees[i], file, f, 3);
+      // [x, y, radius], or in 3D [x, y, radius, z_min, z_max] (a trunk of finite height).
+      const bool ranged = w.dim == 3 && trees[i].IsSequence() && trees[i].size() == 5;
+      const std::vector<double> t = as_numbers(trees[i], file, f, ranged ? 5 : 3);
       if (!(t[2] > 0)) throw FormatError(file, f, fmt::format("radius must be positive, got {}", t[2]));
-      w.trees.push_back({t[0], t[1], t[2]});
+      Cylinder c{t[0], t[1], t[2]};
+      if (ranged) {
+        if (!(t[3] <= t[4])) throw FormatError(file, f, fmt::format("z_min {} is above z_max {}", t[3], t[4]));
+        c.z_min = t[3];
+        c.z_max = t[4];
+      }
+      w.trees.push_back(c);
+    }
+  }
+  if (const YAML::Node spheres = root["spheres"]; spheres && !spheres.IsNull()) {
+    const std::string shape = w.dim == 3 ? "[x, y, z, radius]" : "[x, y, radius]";
+    if (!spheres.IsSequence()) throw FormatError(file, "spheres", "must be a list of " + shape);
+    for (std::size_t i = 0; i < spheres.size(); ++i) {
+      const std::string f = fmt::format("spheres[{}]", i);
+      const std::vector<double> v = as_numbers(spheres[i], file, f, static_cast<std::size_t>(w.dim) + 1);
+      const double radius = v[static_cast<std::size_t>(w.dim)];
+      if (!(radius > 0)) throw FormatError(file, f, fmt::format("radius must be positive, got {}", radius));
+      VecX centre(w.dim);
+      for (int k = 0; k < w.dim; ++k) centre[k] = v[static_cast<std::size_t>(k)];
+      w.spheres.push_back({centre, radius});
     }
   }
   if (const YAML::Node boxes = root["boxes"]; boxes && !boxes.IsNull()) {
@@ -307,9 +372,20 @@ std::string world_to_yaml(const World& w) {
   if (w.start) s += fmt::format("start: {}\n", vec(*w.start));
   if (w.goal) s += fmt::format("goal: {}\n", vec(*w.goal));
   s += fmt::format("seed: {}\n", w.seed);
-  s += "trees:  # [x, y, radius]\n";
+  s += w.dim == 3 ? "trees:  # [x, y, radius] (full height) or [x, y, radius, z_min, z_max]\n" : "trees:  # [x, y, radius]\n";
   if (w.trees.empty()) s.replace(s.size() - 1, 1, "\n  []\n");
-  for (const auto& t : w.trees) s += fmt::format("  - [{}, {}, {}]\n", num(t.x), num(t.y), num(t.radius));
+  for (const auto& t : w.trees) {
+    if (t.full_height()) s += fmt::format("  - [{}, {}, {}]\n", num(t.x), num(t.y), num(t.radius));
+    else s += fmt::format("  - [{}, {}, {}, {}, {}]\n", num(t.x), num(t.y), num(t.radius), num(t.z_min), num(t.z_max));
+  }
+  if (!w.spheres.empty()) {
+    s += w.dim == 3 ? "spheres:  # [x, y, z, radius]\n" : "spheres:  # [x, y, radius]\n";
+    for (const auto& b : w.spheres) {
+      std::string v = vec(b.centre);
+      v.insert(v.size() - 1, ", " + num(b.radius));
+      s += fmt::format("  - {}\n", v);
+    }
+  }
   s += "boxes:";
   s += w.boxes.empty() ? " []\n" : "\n";
   for (const auto& b : w.boxes) s += fmt::format("  - {{lower: {}, upper: {}}}\n", vec(b.lower), vec(b.upper));

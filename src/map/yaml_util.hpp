@@ -111,6 +111,17 @@ inline VecX as_vector(const YAML::Node& n, const std::string& file, const std::s
   return v;
 }
 
+/// A list of exactly `count` finite numbers (any length, unlike as_vector's at most 3).
+inline std::vector<double> as_numbers(const YAML::Node& n, const std::string& file, const std::string& field,
+                                      std::size_t count) {
+  if (!n || n.IsNull()) throw FormatError(file, field, "missing");
+  if (!n.IsSequence()) throw FormatError(file, field, "must be a list of numbers");
+  if (n.size() != count) throw FormatError(file, field, fmt::format("must have {} values, has {}", count, n.size()));
+  std::vector<double> v(count);
+  for (std::size_t i = 0; i < count; ++i) v[i] = as_finite(n[i], file, fmt::format("{}[{}]", field, i));
+  return v;
+}
+
 /// Rejects keys of a mapping not in `allowed` (typos must not be ignored silently).
 inline void check_keys(const YAML::Node& map, const std::vector<std::string>& allowed, const std::string& file,
                        const std::string& prefix) {

@@ -40,6 +40,19 @@ World random_world(std::mt19937_64& rng, int dim) {
   for (int i = 0; i < trees; ++i)
     w.trees.push_back({w.lower[0] + u(rng) * (w.upper[0] - w.lower[0]), w.lower[1] + u(rng) * (w.upper[1] - w.lower[1]),
                        0.05 + u(rng)});
+  // In 3D some trunks have a finite z range; spheres (crowns) in any dimension.
+  if (dim == 3)
+    for (auto& t : w.trees)
+      if (u(rng) < 0.5) {
+        t.z_min = w.lower[2] + u(rng) * (w.upper[2] - w.lower[2]);
+        t.z_max = t.z_min + u(rng) * 3;
+      }
+  const int spheres = static_cast<int>(u(rng) * 4);
+  for (int i = 0; i < spheres; ++i) {
+    VecX c(dim);
+    for (int k = 0; k < dim; ++k) c[k] = w.lower[k] + u(rng) * (w.upper[k] - w.lower[k]);
+    w.spheres.push_back({c, 0.05 + u(rng)});
+  }
   for (int i = 0; i < boxes; ++i) {
     Box b{VecX(dim), VecX(dim)};
     for (int k = 0; k < dim; ++k) {
@@ -69,6 +82,13 @@ TEST(WorldFile, RoundTripIsExact) {
     for (std::size_t i = 0; i < w.trees.size(); ++i) {
       EXPECT_EQ(r.trees[i].x, w.trees[i].x);
       EXPECT_EQ(r.trees[i].radius, w.trees[i].radius);
+      EXPECT_EQ(r.trees[i].z_min, w.trees[i].z_min);
+      EXPECT_EQ(r.trees[i].z_max, w.trees[i].z_max);
+    }
+    ASSERT_EQ(r.spheres.size(), w.spheres.size());
+    for (std::size_t i = 0; i < w.spheres.size(); ++i) {
+      EXPECT_EQ(r.spheres[i].centre, w.spheres[i].centre);
+      EXPECT_EQ(r.spheres[i].radius, w.spheres[i].radius);
     }
     EXPECT_EQ(r.seed, w.seed);
     EXPECT_EQ(r.generator, w.generator);
@@ -162,6 +182,69 @@ TEST(WorldCollides, ExactQueries) {
   EXPECT_TRUE(world_collides(w, v2(5, 5), 0.1));       // wrong size
 }
 
+/// Distance from p to the closed solid finite cylinder by dense sampling of its surface (an
+/// upper bound within the sampling step of the exact value for points outside).
+double sampled_cylinder_distance(const Cylinder& t, const VecX& p) {
+  double best = kInf;
+  const int n = 400;
+  for (int a = 0; a < n; ++a) {
+    const double th = 2 * M_PI * a / n;
+    for (int k = 0; k <= 200; ++k) {
+      const double z = t.z_min + (t.z_max - t.z_min) * k / 200;
+      best = std::min(best, (p - v3(t.x + t.radius * std::cos(th), t.y + t.radius * std::sin(th), z)).norm());
+    }
+    for (int k = 0; k <= 100; ++k) {  // the caps
+      const double rr = t.radius * k / 100;
+      for (double z : {t.z_min, t.z_max})
+        best = std::min(best, (p - v3(t.x + rr * std::cos(th), t.y + rr * std::sin(th), z)).norm());
+    }
+  }
+  return best;
+}
+
+TEST(WorldCollides, FiniteTrunksAndSpheres) {
+  World w;
+  w.dim = 3;
+  w.lower = v3(0, 0, 0);
+  w.upper = v3(10, 10, 6);
+  w.trees.push_back({5, 5, 0.5, 1.0, 3.0});  // a trunk from 1 m to 3 m
+  w.spheres.push_back({v3(2, 8, 4), 1.0});  // a crown
+  w.validate();
+  EXPECT_NEAR(obstacle_distance(w, v3(5, 5, 4)), 1.0, 1e-12);         // above the top cap
+  EXPECT_NEAR(obstacle_distance(w, v3(5, 5, 0.25)), 0.75, 1e-12);     // below the bottom cap
+  EXPECT_NEAR(obstacle_distance(w, v3(7, 5, 2)), 1.5, 1e-12);         // beside it
+  EXPECT_NEAR(obstacle_distance(w, v3(8.5, 5, 7)), 5.0, 1e-12);       // off the rim: hypot(3, 4)
+  EXPECT_NEAR(obstacle_distance(w, v3(5, 5, 2.9)), -0.1, 1e-12);      // inside, nearest the top
+  EXPECT_NEAR(obstacle_distance(w, v3(2, 8, 6)), 1.0, 1e-12);         // above the crown
+  EXPECT_FALSE(world_collides(w, v3(5, 5, 4.3), 1.29));
+  EXPECT_TRUE(world_collides(w, v3(5, 5, 4.3), 1.31));
+  EXPECT_TRUE(world_collides(w, v3(2, 8, 4), 0.0));
+  // Against the sampled surface at random points outside.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(0, 1);
+  const Cylinder& t = w.trees.front();
+  World only = w;
+  only.spheres.clear();
+  for (int s = 0; s < 200; ++s) {
+    const VecX p = v3(2 + 6 * u(rng), 2 + 6 * u(rng), 6 * u(rng));
+    const double exact = obstacle_distance(only, p);
+    if (exact <= 0) continue;
+    const double sampled = sampled_cylinder_distance(t, p);
+    ASSERT_LE(exact, sampled + 1e-12) << p.transpose();
+    ASSERT_GE(exact, sampled - 0.01) << p.transpose();
+  }
+  // A z range is 3D only, and must be finite and ordered.
+  World flat;
+  flat.lower = v2(0, 0);
+  flat.upper = v2(5, 5);
+  flat.trees.push_back({1, 1, 0.3, 0.0, 1.0});
+  EXPECT_THROW(flat.validate(), InvalidArgument);
+  w.trees.front().z_max = 0.5;
+  EXPECT_THROW(w.validate(), InvalidArgument);
+  w.trees.front().z_max = kInf;
+  EXPECT_THROW(w.validate(), InvalidArgument);
+}
+
 TEST(ForestStats, KnownAnswers) {
   // Three trees on a line, 4 m apart, radius 0.5: gaps 3, 3, 3.
   const std::vector<Cylinder> t = {{0, 0, 0.5}, {4, 0, 0.5}, {8, 0, 0.5}};
@@ -215,6 +298,14 @@ TEST(WorldFile, RejectsMalformed) {
   expect_world_error("dim: 2\n" + ok_bounds + "start: [1, 2, 3]\n", "start: must have 2 values");
   expect_world_error("dim: 2\n" + ok_bounds + "tress: []\n", "tress: unknown field");
   expect_world_error("dim: 2\n" + ok_bounds + "seed: -4\n", "seed");
+  const std::string bounds3 = "dim: 3\nbounds: {lower: [0, 0, 0], upper: [10, 10, 6]}\n";
+  EXPECT_NO_THROW(parse_world(bounds3 + "trees: [[1, 2, 0.3], [4, 4, 0.3, 0, 3]]\nspheres: [[1, 2, 3, 1]]\n", "ok.yaml"));
+  expect_world_error("dim: 2\n" + ok_bounds + "trees: [[1, 2, 0.3, 0, 3]]\n", "trees[0]: must have 3 values, has 5");
+  expect_world_error(bounds3 + "trees: [[4, 4, 0.3, 3, 1]]\n", "trees[0]: z_min 3 is above z_max 1");
+  expect_world_error(bounds3 + "trees: [[4, 4, 0.3, 0, .inf]]\n", "trees[0][4]");
+  expect_world_error(bounds3 + "spheres: [[1, 2, 3]]\n", "spheres[0]: must have 4 values, has 3");
+  expect_world_error("dim: 2\n" + ok_bounds + "spheres: [[1, 2, 0]]\n", "spheres[0]: radius must be positive");
+  expect_world_error("dim: 2\n" + ok_bounds + "spheres: {a: 1}\n", "spheres: must be a list of [x, y, radius]");
   expect_world_error("dim: 2\nbounds: [0, 1]\n", "bounds: must be a mapping");
   expect_world_error("- 1\n", "must be a YAML mapping");
 }

@@ -1,6 +1,6 @@
 #pragma once
 /// @file canopy world descriptions: bounds and exact obstacles (vertical cylinders = tree
-/// trunks, axis-aligned boxes), their file format (docs/formats.md, "canopy world (YAML)"),
+/// trunks, spheres = crowns, axis-aligned boxes = logs, walls), their file format (docs/formats.md, "canopy world (YAML)"),
 /// rasterisation into occupancy grids and exact geometric collision queries (the simulator's
 /// ground truth).
 #include <cstdint>
@@ -12,9 +12,18 @@
 
 namespace canopy {
 
-/// A vertical tree trunk at (x, y) of the given radius, spanning the world's full height.
+/// A vertical tree trunk at (x, y) of the given radius. In 3D it spans z in [z_min, z_max]
+/// (default: the world's full height, and beyond); in 2D it is a disc and z is unused.
 struct Cylinder {
   double x = 0, y = 0, radius = 0;
+  double z_min = -kInf, z_max = kInf;
+  bool full_height() const { return z_min == -kInf && z_max == kInf; }
+};
+
+/// A ball (a disc in 2D): a tree crown, a boulder; centre has the world's dimension.
+struct Sphere {
+  VecX centre;
+  double radius = 0;
 };
 
 /// An axis-aligned box; lower and upper have the world's dimension.
@@ -49,6 +58,7 @@ struct World {
   int dim = 2;
   VecX lower = VecX::Zero(2), upper = VecX::Zero(2);
   std::vector<Cylinder> trees;
+  std::vector<Sphere> spheres;
   std::vector<Box> boxes;
   std::optional<VecX> start, goal;
   std::uint64_t seed = 0;
@@ -58,8 +68,9 @@ struct World {
   std::vector<RegionStats> regions;
 
   /// Throws InvalidArgument naming the problem: dim not 2/3, bounds of the wrong size,
-  /// non-finite or empty, obstacles of the wrong size/non-finite/negative radius, start or
-  /// goal of the wrong size.
+  /// non-finite or empty, obstacles of the wrong size/non-finite/negative radius, a trunk with
+  /// z range that is not finite with z_min <= z_max (or any z range in 2D), start or goal of
+  /// the wrong size.
   void validate() const;
 };
 
@@ -79,14 +90,17 @@ std::string world_to_yaml(const World& world);
 OccupancyGrid rasterize(const World& world, double resolution);
 
 /// Signed distance from p to the nearest obstacle surface (negative inside one); kInf when
-/// the world has no obstacles. Cylinders span the full height: in 3D their distance is
-/// measured in xy.
+/// the world has no obstacles. A full-height cylinder's distance is measured in xy; a trunk
+/// with a z range is a finite cylinder (exact distance to its closed solid).
 double obstacle_distance(const World& world, const VecX& p);
 
 /// Exact ground truth: true when a ball of `radius` centred at p intersects an obstacle
 /// (obstacle_distance(p) < radius), or p lies outside the world bounds, or p is not finite
 /// or of the wrong size.
 bool world_collides(const World& world, const VecX& p, double radius);
+
+/// Number of obstacles (trees, spheres and boxes).
+std::size_t obstacle_count(const World& world);
 
 /// Statistics of all trees of the world over its whole xy area.
 ForestStats forest_stats(const World& world);
