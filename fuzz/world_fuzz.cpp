@@ -1,12 +1,14 @@
 // libFuzzer target: canopy world YAML (canopy::parse_world). An accepted world must validate,
 // write and read back to the same text, rasterise (at a resolution giving a small grid) and
-// answer distance and statistics queries.
+// answer distance and statistics queries; as ground truth, its raster (a grid ground truth)
+// never puts an obstacle farther than the world does (the raster over-approximates).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <string>
 #include <utility>
 
+#include "canopy/map/ground_truth.hpp"
 #include "canopy/map/world.hpp"
 #include "fuzz_util.hpp"
 
@@ -34,7 +36,18 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const double res = extent / 32;
   if (std::isfinite(res) && res > 0) {
     try {
-      (void)canopy::rasterize(w, res);
+      const canopy::WorldGroundTruth truth(w, res);
+      const canopy::GridGroundTruth grid(truth.sensor_grid());
+      // Rounding of cell borders at the coordinates' scale.
+      const double tol = 1e-9 * (extent + w.lower.norm() + w.upper.norm());
+      for (double f : {0.0, 0.3, 0.5, 0.9}) {
+        const canopy::VecX q = w.lower + f * (w.upper - w.lower);
+        const double exact = truth.distance(q), cells = grid.distance(q);
+        if (!(cells <= std::max(0.0, exact) + tol))
+          canopy_fuzz::property_failed("the raster puts the nearest obstacle farther than the world", "");
+        if (exact < 0.5 - tol && !grid.collides(q, 0.5))
+          canopy_fuzz::property_failed("a collision in the world is free in its raster", "");
+      }
     } catch (const canopy::InvalidArgument&) {
     }
   }

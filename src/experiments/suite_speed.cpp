@@ -196,7 +196,7 @@ struct SpeedRun {
     fc.start = v2(2, 10);
     fc.goal = v2(58, 10);
     const World world = generate_forest(fc);
-    const OccupancyGrid truth = rasterize(world, 0.1);
+    const WorldGroundTruth truth(world, 0.1);
     const int cycles = 40;
     PlannerSpec spec = mission.planner;
     spec.kind = PlannerKind::adaptive;
@@ -205,7 +205,8 @@ struct SpeedRun {
     for (int r = 0; r < n; ++r) {
       const auto planner = make_planner(spec, lattices);
       ReplanLoop loop(*planner, mission.sim.mission, *fc.start, *fc.goal);
-      OccupancyGrid known(2, truth.origin(), truth.resolution(), truth.size(), Cell::unknown);
+      const OccupancyGrid& raster = truth.sensor_grid();
+      OccupancyGrid known(2, raster.origin(), raster.resolution(), raster.size(), Cell::unknown);
       const RangeSensor sensor(mission.sim.sensor);
       for (int c = 0; c < cycles; ++c) {
         const auto t0 = Clock::now();

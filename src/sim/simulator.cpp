@@ -37,23 +37,33 @@ void SimConfig::validate(int dim) const {
 SimResult simulate(const World& world, Planner& planner, const SimConfig& cfg, const std::optional<VecX>& start_opt,
                    const std::optional<VecX>& goal_opt) {
   world.validate();
-  const int dim = world.dim;
-  if (planner.dynamics().dim != dim)
-    throw InvalidArgument(fmt::format("simulation: planner is {}D but the world is {}D", planner.dynamics().dim, dim));
-  cfg.validate(dim);
+  if (planner.dynamics().dim != world.dim)
+    throw InvalidArgument(fmt::format("simulation: planner is {}D but the world is {}D", planner.dynamics().dim, world.dim));
+  cfg.validate(world.dim);
   const std::optional<VecX> s0 = start_opt ? start_opt : world.start;
   const std::optional<VecX> g0 = goal_opt ? goal_opt : world.goal;
   if (!s0 || !g0) throw InvalidArgument("simulation: the world names no start/goal and none was given");
-  if (s0->size() != dim || g0->size() != dim) throw InvalidArgument("simulation: start/goal of the wrong dimension");
+  return simulate(WorldGroundTruth(world, cfg.map_resolution), planner, cfg, *s0, *g0);
+}
+
+SimResult simulate(const GroundTruth& truth, Planner& planner, const SimConfig& cfg, const VecX& start,
+                   const VecX& goal) {
+  const int dim = truth.dim();
+  if (planner.dynamics().dim != dim)
+    throw InvalidArgument(fmt::format("simulation: planner is {}D but the world is {}D", planner.dynamics().dim, dim));
+  cfg.validate(dim);
+  if (start.size() != dim || goal.size() != dim) throw InvalidArgument("simulation: start/goal of the wrong dimension");
+  const VecX* s0 = &start;
+  const VecX* g0 = &goal;
   const double radius = cfg.mission.robot_radius;
-  if (world_collides(world, *s0, radius)) throw InvalidArgument("simulation: the start collides with the world");
+  if (truth.collides(*s0, radius)) throw InvalidArgument("simulation: the start collides with the world");
 
   SimResult r;
   r.start = *s0;
   r.goal = *g0;
   r.planner = planner.name();
-  const OccupancyGrid truth = rasterize(world, cfg.map_resolution);
-  OccupancyGrid known(dim, truth.origin(), truth.resolution(), truth.size(), Cell::unknown);
+  const OccupancyGrid& raster = truth.sensor_grid();
+  OccupancyGrid known(dim, raster.origin(), raster.resolution(), raster.size(), Cell::unknown);
   const RangeSensor sensor(cfg.sensor);
   ReplanLoop loop(planner, cfg.mission, *s0, *g0);
   const int order = planner.dynamics().order;
@@ -61,6 +71,7 @@ SimResult simulate(const World& world, Planner& planner, const SimConfig& cfg, c
   const double dt_check = cfg.check_step / std::max(vref, 0.1);
 
   double best = (*s0 - *g0).norm(), last_progress = 0;
+  double nearest = kInf;  // smallest obstacle distance along the flown path
   double checked_until = 0;  // flown trajectory checked up to here
   double next_sample = 0;
   VecX prev_pos = *s0;
@@ -76,12 +87,13 @@ SimResult simulate(const World& world, Planner& planner, const SimConfig& cfg, c
       prev_pos = p;
       const double speed = VecX(s.vel()).norm();
       r.max_speed = std::max(r.max_speed, speed);
-      r.min_clearance = std::min(r.min_clearance, obstacle_distance(world, p) - radius);
+      // Exact where it can lower the minimum (a map's search stops at the current one).
+      nearest = std::min(nearest, truth.distance(p, nearest));
       while (next_sample <= t + 1e-12) {
         r.trajectory.push_back({next_sample, loop.state_at(next_sample)});
         next_sample += cfg.trajectory_dt;
       }
-      if (world_collides(world, p, radius)) {
+      if (truth.collides(p, radius)) {
         r.outcome = MissionOutcome::collision;
         r.mission_time = t;
         r.message = fmt::format("collision at t = {:.3f} s at {}", t, s.to_string());
@@ -146,6 +158,7 @@ SimResult simulate(const World& world, Planner& planner, const SimConfig& cfg, c
     }
   }
   (void)order;
+  r.min_clearance = nearest - radius;
   r.mean_speed = r.mission_time > 0 ? r.path_length / r.mission_time : 0;
   r.decisions = planner.switches();
   for (const auto& d : r.decisions) {

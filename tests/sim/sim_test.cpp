@@ -32,7 +32,8 @@ TEST(RangeSensor, RevealsOnlyWhatIsInLineOfSight) {
   OccupancyGrid known(2, v2(0, 0), 0.1, {200, 200, 1}, Cell::unknown);
   const RangeSensor sensor;  // 10 m
   const VecX p = v2(10, 10);
-  const auto changed = sensor.update(truth, known, p);
+  const GridGroundTruth ground_truth(truth);
+  const auto changed = sensor.update(ground_truth, known, p);
   EXPECT_GT(changed, 20000u);
   std::size_t occupied = 0;
   for (std::size_t i = 0; i < known.num_cells(); ++i) {
@@ -51,7 +52,7 @@ TEST(RangeSensor, RevealsOnlyWhatIsInLineOfSight) {
   EXPECT_EQ(known.at(known.cell_of(v2(10, 0.5))), Cell::free);  // 9.5 m: within range
   EXPECT_EQ(known.at(known.cell_of(v2(17.6, 17.6))), Cell::unknown);  // 10.7 m: beyond range
   // A second update from the same place changes nothing.
-  EXPECT_EQ(sensor.update(truth, known, p), 0u);
+  EXPECT_EQ(sensor.update(ground_truth, known, p), 0u);
 }
 
 SimConfig fast_config() {

@@ -1,9 +1,11 @@
 #pragma once
-/// @file The closed-loop forest-flight simulator: a mission in a canopy world, flown by the
-/// replanning loop (mission.hpp) with a range sensor revealing the rasterised ground truth
-/// into an initially unknown map. The robot tracks the committed trajectory exactly; time
-/// advances one replan period per cycle. The flown trajectory is checked densely against
-/// the TRUE world (world_collides with the robot radius, exact geometry).
+/// @file The closed-loop forest-flight simulator: a mission through a ground truth (an
+/// analytic canopy world or an occupancy map, map/ground_truth.hpp), flown by the replanning
+/// loop (mission.hpp) with a range sensor revealing the truth's sensor grid into an initially
+/// unknown map of the same geometry. The robot tracks the committed trajectory exactly; time
+/// advances one replan period per cycle. The flown trajectory is checked densely against the
+/// truth (GroundTruth::collides with the robot radius: exact geometry for worlds, the cell
+/// boxes for maps).
 ///
 /// Outcomes: success (the robot came within goal_tolerance of the mission goal), collision
 /// (a defect: must never happen), stuck (the best distance to the goal did not improve by
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "canopy/adaptive/policy.hpp"
+#include "canopy/map/ground_truth.hpp"
 #include "canopy/map/world.hpp"
 #include "canopy/mission/mission.hpp"
 #include "canopy/search/planner.hpp"
@@ -28,7 +31,7 @@ const char* to_string(MissionOutcome o);
 struct SimConfig {
   MissionConfig mission;
   SensorOptions sensor;
-  double map_resolution = 0.1;     ///< ground-truth raster and known map [m]
+  double map_resolution = 0.1;     ///< worlds: the sensor's raster and the known map [m] (a map flies at its own)
   double max_time = 120;           ///< [s]
   double stuck_time = 20;          ///< [s]
   double progress_distance = 0.5;  ///< [m]
@@ -71,8 +74,13 @@ struct SimResult {
   std::string planner;
 };
 
-/// Flies from `start` to `goal` (defaults: the world's own; throws InvalidArgument when
-/// neither is given) with `planner`.
+/// Flies from `start` to `goal` through `truth` with `planner`. Throws InvalidArgument for a
+/// planner of another dimension, a bad config, a start or goal of the wrong dimension, or a
+/// start that collides with the truth.
+SimResult simulate(const GroundTruth& truth, Planner& planner, const SimConfig& config, const VecX& start,
+                   const VecX& goal);
+/// A canopy world as the truth (WorldGroundTruth at config.map_resolution); start and goal
+/// default to the world's own (InvalidArgument when neither is given).
 SimResult simulate(const World& world, Planner& planner, const SimConfig& config,
                    const std::optional<VecX>& start = std::nullopt, const std::optional<VecX>& goal = std::nullopt);
 
