@@ -137,6 +137,11 @@ PlannerSwitch to_switch(const AdaptiveDecision& d) {
 
 }  // namespace
 
+void AdaptivePlanner::on_flight_event(FlightEvent e) {
+  if (e != FlightEvent::no_progress) return;
+  last_ = controller_.no_progress();
+}
+
 PlannerTelemetry AdaptivePlanner::telemetry() const {
   PlannerTelemetry t;
   t.dispersion = dispersion();

@@ -27,6 +27,7 @@ const char* to_string(AdaptiveTrigger t) {
     case AdaptiveTrigger::slow_down: return "slow_down";
     case AdaptiveTrigger::speed_up: return "speed_up";
     case AdaptiveTrigger::blocked: return "blocked";
+    case AdaptiveTrigger::no_progress: return "no_progress";
   }
   return "?";
 }
@@ -49,6 +50,7 @@ void AdaptiveParams::validate() const {
 AdaptiveController::AdaptiveController(std::vector<int> levels, std::vector<double> vmax, AdaptiveParams params)
     : levels_(std::move(levels)), vmax_(std::move(vmax)), params_(params) {
   params_.validate();
+  speedup_needed_ = params_.speedup_streak;
   if (levels_.empty() || levels_.size() != vmax_.size())
     throw InvalidArgument("adaptive controller: need one level count and one vmax per family");
   for (std::size_t f = 0; f < levels_.size(); ++f) {
@@ -69,6 +71,8 @@ void AdaptiveController::reset(int family, int level) {
   level_ = level;
   window_.clear();
   easy_streak_ = 0;
+  speedup_needed_ = params_.speedup_streak;
+  last_speedup_ = last_slowdown_ = -1;
 }
 
 bool AdaptiveController::recent(std::int64_t when) const {
@@ -81,6 +85,15 @@ void AdaptiveController::move(AdaptiveDecision& d, int family, int level, Adapti
   d.to_family = family;
   d.to_level = level;
   if (family != family_) easy_streak_ = 0;
+  // Back-off of the speed-up: slowing down again soon after a speed-up doubles the easy streak
+  // the next speed-up needs (the clutter is still there); a speed-up that holds resets it.
+  if (family > family_) {
+    if (last_speedup_ >= 0 && static_cast<std::int64_t>(plans_) - last_speedup_ < 4 * speedup_needed_)
+      speedup_needed_ = std::min(speedup_needed_ * 2, 16 * params_.speedup_streak);
+    last_slowdown_ = static_cast<std::int64_t>(plans_);
+  } else if (family < family_) {
+    last_speedup_ = static_cast<std::int64_t>(plans_);
+  }
   family_ = family;
   level_ = level;
   window_.clear();
@@ -94,6 +107,24 @@ AdaptiveDecision AdaptiveController::update(const PlanOutcome& outcome) {
   easy_streak_ = c == OutcomeClass::easy ? easy_streak_ + 1 : 0;
   AdaptiveDecision d = decide(c);
   ++plans_;
+  return d;
+}
+
+AdaptiveDecision AdaptiveController::no_progress() {
+  AdaptiveDecision d;
+  d.plan_index = plans_;
+  d.from_family = d.to_family = family_;
+  d.from_level = d.to_level = level_;
+  const int f = family_, L = level_;
+  if (f + 1 < num_families())
+    move(d, f + 1, levels_[f + 1] / 2, AdaptiveTrigger::no_progress,
+         fmt::format("no progress along the global path -> slower family (vmax {:g} m/s, budget x{:g})", vmax_[f + 1],
+                     vmax_.front() / vmax_[f + 1]));
+  else if (L + 1 < levels_[f])
+    move(d, f, L + 1, AdaptiveTrigger::no_progress, "no progress along the global path -> lower dispersion");
+  else
+    move(d, f, L, AdaptiveTrigger::blocked, "no progress along the global path, at the slowest and densest member");
+  easy_streak_ = 0;
   return d;
 }
 
@@ -147,7 +178,10 @@ AdaptiveDecision AdaptiveController::decide(OutcomeClass) {
     }
     return d;
   }
-  if (f > 0 && easy_streak_ >= params_.speedup_streak) {
+  if (last_speedup_ >= 0 && last_slowdown_ < last_speedup_ &&
+      static_cast<std::int64_t>(plans_) - last_speedup_ >= 8 * speedup_needed_)
+    speedup_needed_ = params_.speedup_streak;  // the last speed-up held
+  if (f > 0 && easy_streak_ >= speedup_needed_) {
     move(d, f - 1, levels_[f - 1] / 2, AdaptiveTrigger::speed_up,
          fmt::format("{} consecutive plans within {:g} x budget -> faster family (vmax {:g} m/s)", easy_streak_,
                      params_.easy_margin, vmax_[f - 1]));

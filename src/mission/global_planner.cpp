@@ -261,12 +261,13 @@ std::vector<CellIndex> expand_path(const std::vector<CellIndex>& points) {
   return out;
 }
 
-double remaining_length(const std::vector<VecX>& path, const VecX& from) {
-  if (path.empty()) return kInf;
-  if (path.size() == 1) return (path[0] - from).norm();
-  double best = kInf, best_rest = 0;
-  std::vector<double> tail(path.size(), 0.0);  // length from waypoint i to the end
-  for (std::size_t i = path.size() - 1; i-- > 0;) tail[i] = tail[i + 1] + (path[i + 1] - path[i]).norm();
+namespace {
+
+/// Index i of the segment (i, i + 1) nearest to `from` and the nearest point on it.
+std::pair<std::size_t, VecX> nearest_on_path(const std::vector<VecX>& path, const VecX& from) {
+  double best = kInf;
+  std::size_t arg = 0;
+  VecX q_best = path.front();
   for (std::size_t i = 0; i + 1 < path.size(); ++i) {
     const VecX ab = path[i + 1] - path[i];
     const double len2 = ab.squaredNorm();
@@ -275,10 +276,33 @@ double remaining_length(const std::vector<VecX>& path, const VecX& from) {
     const double d = (from - q).norm();
     if (d < best) {
       best = d;
-      best_rest = (path[i + 1] - q).norm() + tail[i + 1];
+      arg = i;
+      q_best = q;
     }
   }
-  return best + best_rest;
+  return {arg, q_best};
+}
+
+}  // namespace
+
+double remaining_length(const std::vector<VecX>& path, const VecX& from) {
+  if (path.empty()) return kInf;
+  if (path.size() == 1) return (path[0] - from).norm();
+  const auto [i, q] = nearest_on_path(path, from);
+  double len = (from - q).norm() + (path[i + 1] - q).norm();
+  for (std::size_t k = i + 1; k + 1 < path.size(); ++k) len += (path[k + 1] - path[k]).norm();
+  return len;
+}
+
+std::vector<VecX> remaining_path(const std::vector<VecX>& path, const VecX& from) {
+  if (path.empty()) return {};
+  if (path.size() == 1) return {from, path[0]};
+  const auto [i, q] = nearest_on_path(path, from);
+  std::vector<VecX> out{from};
+  if ((q - from).norm() > 1e-9) out.push_back(q);
+  for (std::size_t k = i + 1; k < path.size(); ++k)
+    if ((path[k] - out.back()).norm() > 1e-9) out.push_back(path[k]);
+  return out;
 }
 
 void GlobalPlannerOptions::validate() const {

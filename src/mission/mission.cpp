@@ -64,6 +64,8 @@ void MissionConfig::validate(int dim) const {
   if (!(unfinished_penalty >= 0) || !std::isfinite(unfinished_penalty))
     throw InvalidArgument("mission: unfinished_penalty must be >= 0");
   if (!(stop_speed > 0) || !std::isfinite(stop_speed)) throw InvalidArgument("mission: stop_speed must be positive");
+  if (!(progress_window > 0) || !std::isfinite(progress_window) || !(progress_min >= 0) || !std::isfinite(progress_min))
+    throw InvalidArgument("mission: progress_window must be positive and progress_min >= 0");
   if (!(robot_radius >= 0) || !std::isfinite(robot_radius)) throw InvalidArgument("mission: robot_radius must be >= 0");
   if (!(local_goal_margin >= 0)) throw InvalidArgument("mission: local_goal_margin must be >= 0");
   if (budget_ms > replan_period * 1000 + 1e-9)
@@ -176,7 +178,19 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     }
     last_global_ = now_;
   }
-  rec.global_length = global_.length;
+  rec.global_length = global_.found ? remaining_length(global_.waypoints, start_pos) : kInf;
+  // Progress along the global path (FlightEvent::no_progress).
+  if (std::isfinite(rec.global_length)) {
+    if (!std::isfinite(progress_ref_length_) || rec.global_length < progress_ref_length_ - cfg_.progress_min) {
+      progress_ref_length_ = rec.global_length;
+      progress_ref_time_ = now_;
+    } else if (now_ - progress_ref_time_ >= cfg_.progress_window * scale - 1e-9) {
+      planner_.on_flight_event(FlightEvent::no_progress);
+      rec.no_progress = true;
+      progress_ref_length_ = rec.global_length;
+      progress_ref_time_ = now_;
+    }
+  }
 
   // Local window: planning map (unknown free) and safety map (unknown occupied).
   OccupancyGrid window = extract_window(known, start_pos, cfg_.window_size);
@@ -205,8 +219,8 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   OccupancyGrid safe = planning_map(window, cfg_.robot_radius, cfg_.collision);
   const double step = collision_step(known.resolution(), cfg_.collision);
 
-  std::vector<VecX> path = global_.found ? global_.waypoints : std::vector<VecX>{};
-  if (!path.empty()) path.front() = start_pos;
+  // The rest of the global path from the robot (a kept path's passed waypoints dropped).
+  const std::vector<VecX> path = global_.found ? remaining_path(global_.waypoints, start_pos) : std::vector<VecX>{};
   const LocalGoal lg = local_goal(path, goal_, planning, cfg_.local_goal_margin);
   rec.local_goal = lg.found ? lg.position : goal_;
   rec.local_goal_is_mission_goal = lg.mission_goal && !lg.moved;

@@ -21,6 +21,8 @@ const char* to_string(PlanStatus s) {
   return "unknown";
 }
 
+const char* to_string(FlightEvent e) { return e == FlightEvent::no_progress ? "no_progress" : "?"; }
+
 const char* to_string(HeuristicKind k) { return k == HeuristicKind::distance ? "distance" : "min_time"; }
 
 HeuristicKind parse_heuristic_kind(const std::string& s) {

@@ -91,7 +91,8 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
                 "robot_radius", "window_size", "local_goal_margin", "local_goal_tolerance", "goal_tolerance", "global",
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
                 "input_sampling", "lazy", "description", "objective", "cruise_fraction", "shot_radius",
-                "unfinished_penalty", "stop_at_goal", "stop_speed"});
+                "unfinished_penalty", "stop_at_goal", "stop_speed", "progress_window", "progress_min",
+                "braking_target", "obstacle_heuristic"});
   MissionConfig& mc = m.sim.mission;
   PlannerSpec& ps = m.planner;
   if (auto n = root["planner"]) {
@@ -153,6 +154,19 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
     }
   }
   if (auto n = root["stop_speed"]) mc.stop_speed = r.number(n, "stop_speed", 0);
+  if (auto n = root["progress_window"]) mc.progress_window = r.number(n, "progress_window", 0);
+  if (auto n = root["progress_min"]) mc.progress_min = r.number(n, "progress_min", 0, false);
+  for (const char* key : {"braking_target", "obstacle_heuristic"}) {
+    if (auto n = root[key]) {
+      bool v = false;
+      try {
+        v = n.as<bool>();
+      } catch (const YAML::Exception&) {
+        throw FormatError(source, key, "expected true or false");
+      }
+      (std::string(key) == "braking_target" ? mc.braking_target : mc.obstacle_heuristic) = v;
+    }
+  }
   if (auto g = root["global"]) {
     r.check_keys(g, "global", {"resolution", "algorithm", "replan_period", "switch_margin"});
     if (auto n = g["switch_margin"]) mc.global.switch_margin = r.number(n, "global.switch_margin", 0, false);

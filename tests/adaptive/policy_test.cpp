@@ -170,6 +170,49 @@ TEST(AdaptiveController, SlowerFamilyWhenNoDispersionServes) {
   }
 }
 
+TEST(AdaptiveController, NoProgressSlowsDownOrDensifies) {
+  AdaptiveController c({3, 3}, {5.0, 2.5});
+  c.reset(0, 0);
+  auto d = c.no_progress();
+  EXPECT_EQ(d.trigger, AdaptiveTrigger::no_progress);
+  EXPECT_EQ(c.family(), 1);
+  EXPECT_EQ(c.level(), 1);
+  d = c.no_progress();  // no slower family: one member denser
+  EXPECT_EQ(d.trigger, AdaptiveTrigger::no_progress);
+  EXPECT_EQ(c.family(), 1);
+  EXPECT_EQ(c.level(), 2);
+  EXPECT_EQ(c.no_progress().trigger, AdaptiveTrigger::blocked);
+  EXPECT_EQ(c.level(), 2);
+}
+
+TEST(AdaptiveController, SpeedUpBacksOffWhenTheClutterIsStillThere) {
+  AdaptiveParams p;
+  p.speedup_streak = 10;
+  AdaptiveController c({3, 3}, {5.0, 2.5}, p);
+  c.reset(0, 1);
+  int plans = 0;
+  auto fly_easy_until_fast = [&] {
+    for (int i = 0; i < 1000 && c.family() == 1; ++i, ++plans) c.update(easy());
+  };
+  ASSERT_EQ(c.no_progress().trigger, AdaptiveTrigger::no_progress);
+  fly_easy_until_fast();
+  EXPECT_EQ(c.family(), 0);
+  const int first = plans;
+  EXPECT_EQ(first, 10);
+  // Slowing down right after the speed-up doubles the streak the next one needs, twice.
+  c.no_progress();
+  EXPECT_EQ(c.speedup_needed(), 20);
+  fly_easy_until_fast();
+  EXPECT_EQ(plans - first, 20);
+  c.no_progress();
+  EXPECT_EQ(c.speedup_needed(), 40);
+  // A speed-up that holds for 8x the streak resets it.
+  fly_easy_until_fast();
+  for (int i = 0; i < 8 * 40; ++i) c.update(ok());
+  c.update(ok());
+  EXPECT_EQ(c.speedup_needed(), 10);
+}
+
 TEST(AdaptiveController, OldEvidenceIsForgotten) {
   // An overrun at level 1 long ago must not combine with a failure at level 0 now.
   AdaptiveController c({3, 3}, {5.0, 3.0});
@@ -237,6 +280,7 @@ TEST(AdaptiveController, RandomOutcomesEveryDecisionHasItsCause) {
         EXPECT_EQ(d.to_family, fam + 1);
         break;
       case AdaptiveTrigger::speed_up: EXPECT_EQ(d.to_family, fam - 1); break;
+      case AdaptiveTrigger::no_progress: ADD_FAILURE() << "update() never reports no_progress"; break;
       case AdaptiveTrigger::blocked:
       case AdaptiveTrigger::none: EXPECT_FALSE(d.changed()); break;
     }

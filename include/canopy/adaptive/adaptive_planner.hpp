@@ -55,6 +55,9 @@ class AdaptivePlanner final : public Planner {
   std::string name() const override { return "adaptive"; }
   PlannerTelemetry telemetry() const override;
   std::vector<PlannerSwitch> switches() const override;
+  /// no_progress moves to the next slower family, or one member denser without one
+  /// (AdaptiveController::no_progress).
+  void on_flight_event(FlightEvent e) override;
   const Dynamics& dynamics() const override { return current().planner->dynamics(); }
   double rho() const override { return current().planner->rho(); }
 

@@ -27,7 +27,9 @@
 /// the current speed, and the controller moves to the next slower family (middle level).
 /// So it does when trigger 1 fires at the sparsest level or trigger 2 at the densest: nothing
 /// sparser or denser is left to try at this speed ("blocked" only without a slower family).
-/// It moves back up one family (middle level) after `speedup_streak` consecutive easy plans.
+/// It moves back up one family (middle level) after `speedup_streak` consecutive easy plans;
+/// slowing down again within 4x that many plans of a speed-up doubles the streak needed next
+/// time (up to 16x), and a speed-up that holds for 8x the streak resets it.
 ///
 /// Budget rule: the budget of family f is base_budget x vmax(family 0) / vmax(f): at a lower
 /// speed the robot covers a metre in proportionally more time, so the same replanning
@@ -52,7 +54,7 @@ const char* to_string(OutcomeClass c);
 /// Classification used by the triggers (documented at the top of this file).
 OutcomeClass classify(const PlanOutcome& o, double easy_margin);
 
-enum class AdaptiveTrigger : std::uint8_t { none, overrun, failure, easy, slow_down, speed_up, blocked };
+enum class AdaptiveTrigger : std::uint8_t { none, overrun, failure, easy, slow_down, speed_up, blocked, no_progress };
 const char* to_string(AdaptiveTrigger t);
 
 struct AdaptiveParams {
@@ -89,11 +91,17 @@ class AdaptiveController {
   int num_levels(int family) const { return levels_.at(family); }
   const AdaptiveParams& params() const { return params_; }
 
+  /// The easy streak the next speed-up to a faster family needs.
+  int speedup_needed() const { return speedup_needed_; }
   /// Sets the current family and level (e.g. the starting member); clears the window.
   void reset(int family, int level);
 
   /// Feeds one outcome; returns the decision taken (trigger none when nothing fired).
   AdaptiveDecision update(const PlanOutcome& outcome);
+  /// The flight makes no progress although plans are found (the mission loop's no_progress
+  /// event): move to the next slower family (its middle member), or one member denser when
+  /// there is none; trigger `no_progress`.
+  AdaptiveDecision no_progress();
 
   /// Budget multiplier of the current family: vmax(0) / vmax(family).
   double budget_scale() const { return vmax_.front() / vmax_[family_]; }
@@ -113,6 +121,8 @@ class AdaptiveController {
   std::vector<OutcomeClass> window_;  ///< outcomes since the last switch (last `window` kept)
   std::uint64_t plans_ = 0;
   int easy_streak_ = 0;  ///< consecutive easy plans in the current family
+  int speedup_needed_ = 10;  ///< easy streak the next speed-up needs (backs off, see move())
+  std::int64_t last_speedup_ = -1, last_slowdown_ = -1;  ///< plan indices
   /// Plan index at which trigger 1 / 2 last fired per (family, level); -1 = never.
   std::vector<std::vector<std::int64_t>> last_overrun_, last_failure_;
   std::vector<AdaptiveDecision> switches_;

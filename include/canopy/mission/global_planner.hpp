@@ -51,6 +51,9 @@ GridPath grid_search(const BinaryGrid& grid, const CellIndex& start, const CellI
 /// Length [m] of `path` from the point nearest to `from` to its end, plus the distance from
 /// `from` to that point (infinity for an empty path).
 double remaining_length(const std::vector<VecX>& path, const VecX& from);
+/// The rest of `path` seen from `from`: from, the nearest point of the path, then the
+/// waypoints after it (a kept path's passed waypoints dropped). Empty for an empty path.
+std::vector<VecX> remaining_path(const std::vector<VecX>& path, const VecX& from);
 
 /// Every cell of a path in order (the runs between its points expanded), for validation.
 std::vector<CellIndex> expand_path(const std::vector<CellIndex>& points);

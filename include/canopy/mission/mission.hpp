@@ -75,6 +75,11 @@ struct MissionConfig {
   bool stop_at_goal = false;
   /// Give the planners the forbidden map (the obstacle-aware distance-field heuristic).
   bool obstacle_heuristic = true;
+  /// No progress: when the remaining global-path length has not shrunk by progress_min [m]
+  /// over progress_window [s] (at the fastest speed; scaled like the period), the planner gets
+  /// FlightEvent::no_progress (an adaptive planner then slows down or densifies).
+  double progress_window = 2.0;
+  double progress_min = 1.0;
   double stop_speed = 0.1;  ///< [m/s]
   GlobalPlannerOptions global;
   CollisionOptions collision;
@@ -123,7 +128,8 @@ struct ReplanRecord {
   double vmax = 0, amax = 0;  ///< limits of the planner's dynamics for this plan
   double period = 0;          ///< committed duration [s]
   bool global_replanned = false;
-  double global_length = kInf;
+  double global_length = kInf;  ///< remaining length of the global path from the robot [m]
+  bool no_progress = false;     ///< FlightEvent::no_progress was sent this cycle
 };
 
 class ReplanLoop {
@@ -170,6 +176,7 @@ class ReplanLoop {
   GlobalPath global_;
   double last_global_ = -kInf;
   std::uint64_t cycles_ = 0;
+  double progress_ref_time_ = 0, progress_ref_length_ = kInf;
 };
 
 }  // namespace canopy

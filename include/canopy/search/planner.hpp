@@ -143,6 +143,14 @@ struct PlannerTelemetry {
   std::optional<PlannerSwitch> last_switch;  ///< decided after the last query, if any
 };
 
+/// What the replanning loop tells a planner about the flight (typed, not strings).
+enum class FlightEvent : std::uint8_t {
+  /// Plans are found but the robot does not get closer to the mission goal along the global
+  /// path (it dithers in clutter): an adaptive planner treats it as a failed plan.
+  no_progress,
+};
+const char* to_string(FlightEvent e);
+
 class Planner {
  public:
   virtual ~Planner() = default;
@@ -156,6 +164,8 @@ class Planner {
   virtual PlannerTelemetry telemetry() const { return {}; }
   /// Every graph switch so far, in order (adaptive planners).
   virtual std::vector<PlannerSwitch> switches() const { return {}; }
+  /// A flight event from the replanning loop (default: ignored).
+  virtual void on_flight_event(FlightEvent) {}
 };
 
 }  // namespace canopy
