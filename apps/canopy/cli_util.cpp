@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <fmt/format.h>
 
+#include "canopy/experiments/runs.hpp"
+
 namespace canopy::cli {
 
 std::vector<double> parse_numbers(const std::string& text, const std::string& what) {
@@ -31,25 +33,11 @@ std::vector<double> parse_numbers(const std::string& text, const std::string& wh
 }
 
 State parse_state(const std::string& text, int dim, int order, const std::string& what) {
-  const auto v = parse_numbers(text, what);
-  const int n = static_cast<int>(v.size());
-  if (n % dim != 0 || n / dim < 1 || n / dim > order)
-    throw InvalidArgument(fmt::format("{}: expected {} numbers (position){}{}, got {}", what, dim,
-                                      order >= 2 ? fmt::format(", {} (with velocity)", 2 * dim) : "",
-                                      order >= 3 ? fmt::format(" or {} (with acceleration)", 3 * dim) : "", n));
-  State s(dim, order);
-  for (int k = 0; k < n / dim; ++k)
-    for (int i = 0; i < dim; ++i) s(k, i) = v[k * dim + i];
-  return s;
+  return state_from_numbers(parse_numbers(text, what), dim, order, what);
 }
 
 VecX parse_position(const std::string& text, int dim, const std::string& what) {
-  const auto v = parse_numbers(text, what);
-  if (static_cast<int>(v.size()) != dim)
-    throw InvalidArgument(fmt::format("{}: expected {} numbers, got {}", what, dim, v.size()));
-  VecX p(dim);
-  for (int i = 0; i < dim; ++i) p[i] = v[i];
-  return p;
+  return position_from_numbers(parse_numbers(text, what), dim, what);
 }
 
 }  // namespace canopy::cli

@@ -1,6 +1,7 @@
 // `canopy fly`: a closed-loop mission through a forest with the adaptive planner (or a fixed
 // lattice member, or the input-sampling baseline), writing log.csv, trajectory.csv,
-// summary.json and figures into OUT_DIR.
+// summary.json and figures into OUT_DIR. The mission itself is canopy::run_fly
+// (experiments/runs.hpp).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,11 +11,8 @@
 #include <unistd.h>
 
 #include "canopy/core/error.hpp"
-#include "canopy/experiments/data.hpp"
-#include "canopy/experiments/factory.hpp"
-#include "canopy/map/generators.hpp"
+#include "canopy/experiments/runs.hpp"
 #include "canopy/map/world.hpp"
-#include "canopy/sim/mission_file.hpp"
 #include "canopy/sim/simulator.hpp"
 #include "cli_lattices.hpp"
 #include "command.hpp"
@@ -39,28 +37,6 @@ struct FlyArgs {
   bool no_plots = false;
   bool quiet = false;
 };
-
-/// The paper-like default world: 2D, 100 m x 20 m, sparse to dense along x (average corridor
-/// width 8.13 m -> 1.91 m in four strips), from `seed`.
-World default_forest(std::uint64_t seed) {
-  ForestConfig fc;
-  fc.dim = 2;
-  fc.lower = VecX::Zero(2);
-  fc.upper = VecX(2);
-  fc.upper << 100, 20;
-  fc.seed = seed;
-  fc.placement = Placement::poisson;
-  VecX s(2), g(2);
-  s << 2, 10;
-  g << 98, 10;
-  fc.start = s;
-  fc.goal = g;
-  fc.clear_radius = 2.0;
-  const double widths[4] = {8.13, 5.0, 3.0, 1.91};
-  for (int i = 0; i < 4; ++i)
-    fc.regions.push_back({i * 25.0, (i + 1) * 25.0, {DensitySpec::Kind::corridor_width, widths[i]}});
-  return generate_forest(fc);
-}
 
 json plot_data(const World& w, const SimResult& r, const std::string& figure) {
   json j;
@@ -104,49 +80,29 @@ json plot_data(const World& w, const SimResult& r, const std::string& figure) {
 
 void run_fly(const FlyArgs& a) {
   if (a.out.empty()) throw InvalidArgument("fly: -o OUT_DIR is required");
-  // Mission file (the default one from the data directory when none is given).
-  const std::string mission_path = a.mission.empty() ? data_file("missions/default.yaml").string() : a.mission;
-  MissionFile mf = read_mission_file(mission_path);
-  PlannerSpec& spec = mf.planner;
-  if (!a.planner.empty()) spec.kind = parse_planner_kind(a.planner);
-  if (!a.lattices.empty()) spec.lattices = a.lattices;
-  if (a.vertices) spec.vertices = a.vertices;
-  if (a.budget_ms > 0) {
-    mf.sim.mission.budget_ms = a.budget_ms;
-    mf.sim.mission.replan_period = std::max(mf.sim.mission.replan_period, a.budget_ms / 1000.0);
-  }
-  if (!a.timing.empty()) mf.sim.mission.timing = parse_timing_mode(a.timing);
-  if (spec.lattices.empty()) throw FormatError(mission_path, "lattices", "no lattice given (--lattice or lattices:)");
-
-  World world = a.world.empty() ? default_forest(a.seed) : read_world(a.world);
-  if (!world.start || !world.goal) throw FormatError(a.world, "start", "the world needs a start and a goal to fly");
-
+  FlyJob job;
+  job.world_path = a.world;
+  job.seed = a.seed;
+  job.mission_path = a.mission;
+  if (!a.planner.empty()) job.planner = parse_planner_kind(a.planner);
+  job.lattices = a.lattices;
+  job.vertices = a.vertices;
+  job.budget_ms = a.budget_ms;
+  if (!a.timing.empty()) job.timing = parse_timing_mode(a.timing);
   LatticeProvider lattices = cli_lattice_provider(a.quiet);
-  check_planner_dimension(spec, lattices, world.dim);
-  const std::unique_ptr<Planner> planner = make_planner(spec, lattices);
-
-  const SimResult r = simulate(world, *planner, mf.sim);
+  const FlyOutput fly = canopy::run_fly(job, lattices);
+  const SimResult& r = fly.result;
 
   fs::create_directories(a.out);
   const fs::path out(a.out);
   write_log_csv(r, (out / "log.csv").string());
   write_trajectory_csv(r, (out / "trajectory.csv").string());
-  {
-    json s = json::parse(summary_json(r));
-    s["world"] = a.world.empty() ? json(fmt::format("default forest, seed {}", a.seed)) : json(a.world);
-    s["mission"] = mission_path;
-    s["lattices"] = spec.lattices;
-    s["timing"] = to_string(mf.sim.mission.timing);
-    s["budget_ms"] = mf.sim.mission.budget_ms;
-    s["replan_period_s"] = mf.sim.mission.replan_period;
-    s["seed"] = a.seed;
-    std::ofstream(out / "summary.json") << s.dump(2) << '\n';
-  }
-  write_world(world, (out / "world.yaml").string());
-  if (!a.no_plots && world.dim == 2) {
-    make_figure("fly", plot_data(world, r, "top"), out / "top_view.png");
-    make_figure("fly", plot_data(world, r, "timing"), out / "planning_time.png");
-    make_figure("fly", plot_data(world, r, "distance"), out / "distance_to_goal.png");
+  std::ofstream(out / "summary.json") << fly.summary().dump(2) << '\n';
+  write_world(fly.world, (out / "world.yaml").string());
+  if (!a.no_plots && fly.world.dim == 2) {
+    make_figure("fly", plot_data(fly.world, r, "top"), out / "top_view.png");
+    make_figure("fly", plot_data(fly.world, r, "timing"), out / "planning_time.png");
+    make_figure("fly", plot_data(fly.world, r, "distance"), out / "distance_to_goal.png");
   }
   if (!a.quiet)
     std::printf("%s: %s in %.2f s, path %.1f m, mean %.2f m/s, max %.2f m/s, %llu replans, %llu timeouts, "

@@ -10,6 +10,7 @@
 #include <tbb/global_control.h>
 #include <unistd.h>
 
+#include "canopy/experiments/lattice_info.hpp"
 #include "canopy/lattice/builder.hpp"
 #include "canopy/lattice/config.hpp"
 #include "canopy/lattice/io.hpp"
@@ -75,24 +76,6 @@ class ProgressBar {
   double phase_start_ = 0;
 };
 
-json params_json(const LatticeParams& p) {
-  const auto& l = p.dynamics.limits;
-  return json{{"dim", p.dynamics.dim},
-              {"order", p.dynamics.order},
-              {"vmax", l.vmax},
-              {"amax", l.amax},
-              {"jmax", number_or_null(l.jmax)},
-              {"rho", p.rho},
-              {"max_duration", p.max_duration},
-              {"pmax", p.pmax},
-              {"tiled", p.tiled},
-              {"dispersion", to_string(p.dispersion)},
-              {"samples", p.samples},
-              {"seed", p.seed},
-              {"edge_factor", p.edge_factor},
-              {"software_version", p.software_version}};
-}
-
 json report_json(const BuildReport& r) {
   json members = json::array();
   for (const auto& m : r.members)
@@ -119,34 +102,6 @@ json report_json(const BuildReport& r) {
               {"selection_s", r.selection_s},
               {"edges_s", r.edges_s},
               {"total_s", r.total_s}};
-}
-
-json info_json(const Lattice& lat) {
-  json list = json::array();
-  for (double d : lat.dispersion_list) list.push_back(number_or_null(d));
-  json family = json::array();
-  for (const auto k : lat.family) {
-    if (k < 1 || k > lat.vertices.size() || k > lat.dispersion_list.size()) continue;
-    const auto e = lat.num_edges(k);
-    family.push_back({{"vertices", k},
-                      {"dispersion", number_or_null(lat.dispersion(k))},
-                      {"edges", e},
-                      {"mean_degree", static_cast<double>(e) / static_cast<double>(k)}});
-  }
-  const double disp = lat.dispersion_list.empty() ? kInf : lat.dispersion_list.back();
-  return json{{"vertices", lat.vertices.size()},
-              {"dispersion", number_or_null(disp)},
-              {"dispersion_list", list},
-              {"family", family},
-              {"default_member", lat.default_member()},
-              {"edges", lat.edges.size()},
-              {"polynomials", !lat.segments.empty()},
-              {"searchable", lat.unsearchable_reason.empty()},
-              {"unsearchable_reason", lat.unsearchable_reason},
-              {"origin", lat.origin},
-              {"num_seeds", lat.num_seeds},
-              {"seeds", json::parse(lat.seeds.to_json())},
-              {"params", params_json(lat.params)}};
 }
 
 void add_build(CLI::App& parent) {
@@ -217,7 +172,7 @@ void add_info(CLI::App& parent) {
   c->add_flag("--json", o->json_out, "print JSON");
   c->callback([o] {
     const Lattice lat = read_lattice(o->file);
-    const json j = info_json(lat);
+    const json j = lattice_info_json(lat);
     if (o->json_out) {
       std::printf("%s\n", j.dump(2).c_str());
       return;

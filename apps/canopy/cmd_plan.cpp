@@ -1,5 +1,6 @@
 // `canopy plan` and `canopy verify`: one plan on a map with the lattice planner or the
-// input-sampling baseline, written as PLAN.json (docs/formats.md), and its independent check.
+// input-sampling baseline (canopy::run_plan, experiments/runs.hpp), written as PLAN.json
+// (docs/formats.md), and its independent check.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -8,12 +9,11 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
-#include "canopy/lattice/io.hpp"
+#include "canopy/experiments/runs.hpp"
 #include "canopy/map/io.hpp"
-#include "canopy/search/input_sampling.hpp"
-#include "canopy/search/lattice_planner.hpp"
 #include "canopy/search/plan_io.hpp"
 #include "canopy/search/verify.hpp"
+#include "cli_lattices.hpp"
 #include "cli_util.hpp"
 #include "command.hpp"
 #include "plot.hpp"
@@ -27,26 +27,6 @@ json vec_json(const VecX& v) {
   json a = json::array();
   for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
   return a;
-}
-
-/// Applies --unknown: "occupied", "free", or "auto" (occupied, unless the map has no free
-/// cell at all, as in MPL files that mark all non-occupied space -1).
-std::string apply_unknown_policy(OccupancyGrid& grid, const std::string& mode, const std::string& map_path) {
-  if (mode == "occupied") {
-    grid.policy().unknown_is_occupied = true;
-  } else if (mode == "free") {
-    grid.policy().unknown_is_occupied = false;
-  } else if (mode == "auto") {
-    const bool any_free = std::find(grid.cells().begin(), grid.cells().end(),
-                                    static_cast<std::uint8_t>(Cell::free)) != grid.cells().end();
-    grid.policy().unknown_is_occupied = any_free;
-    if (!any_free && grid.unknown_fraction() > 0)
-      std::fprintf(stderr, "canopy: note: %s has no free cell; its unknown cells are treated as free (--unknown)\n",
-                   map_path.c_str());
-  } else {
-    throw InvalidArgument(fmt::format("--unknown must be auto, free or occupied, got '{}'", mode));
-  }
-  return grid.policy().unknown_is_occupied ? "occupied" : "free";
 }
 
 /// The raw map for figures: 2 = blocked, 1 = blocked only in the planning map (inflation), 0 = free.
@@ -78,161 +58,83 @@ struct PlanOpts {
   double vmax = 0, amax = 0, jmax = 0, rho = 0;
 };
 
+/// The library's job from the flags (canopy::run_plan checks and runs it).
+PlanJob plan_job(const PlanOpts& o) {
+  PlanJob job;
+  job.map_path = o.map;
+  job.unknown = parse_unknown_policy(o.unknown);
+  job.lattice_path = o.lattice;
+  job.planner = parse_plan_planner(o.planner);
+  job.vertices = o.vertices;
+  job.dispersion = o.dispersion;
+  // The start and goal are read once the map and the planner fix d and q (start, goal below).
+  job.goal_tolerance = o.goal_tol;
+  job.robot_radius = o.robot_radius;
+  job.budget_ms = o.budget_ms;
+  job.work_budget = o.work_budget;
+  job.epsilon = o.epsilon;
+  job.heuristic = parse_heuristic_kind(o.heuristic);
+  job.check = o.lazy && !o.eager ? CheckMode::lazy : CheckMode::planner_default;
+  job.dense_check = o.dense_check;
+  if (job.planner == PlannerKind::input_sampling) job.baseline.control = parse_control_kind(o.control);
+  job.baseline.grid = BaselineSpec{o.levels, o.u_max, o.dt};
+  job.baseline.vmax = o.vmax;
+  job.baseline.amax = o.amax;
+  job.baseline.jmax = o.jmax;
+  job.baseline.rho = o.rho;
+  job.record_visited = !o.figure.empty();
+  if (!o.start.empty()) job.start = parse_numbers(o.start, "--start");
+  if (!o.goal.empty()) job.goal = parse_numbers(o.goal, "--goal");
+  return job;
+}
+
+json figure_json(const PlanOutput& p, double goal_tol) {
+  const PlanResult& res = p.result;
+  json fig;
+  fig["map"] = map_json(*p.map, *p.planning_map);
+  json vis = json::array();
+  const std::size_t stride = std::max<std::size_t>(1, p.visited.size() / 20000);
+  for (std::size_t i = 0; i < p.visited.size(); i += stride) vis.push_back(vec_json(p.visited[i]));
+  fig["visited"] = vis;
+  json path = json::array();
+  if (res.solved()) {
+    const double T = res.trajectory.duration();
+    const int n = std::max(2, static_cast<int>(T / 0.02));
+    for (int i = 0; i <= n; ++i) {
+      const double t = T * i / n;
+      const VecX pos = res.trajectory.eval(0, t), v = res.trajectory.eval(1, t);
+      path.push_back({pos[0], pos[1], v.norm()});
+    }
+  }
+  fig["path"] = path;
+  fig["start"] = vec_json(p.start.pos());
+  fig["goal"] = vec_json(p.goal);
+  fig["goal_tol"] = goal_tol;
+  fig["title"] = fmt::format("{} — {}{}", p.planner, to_string(res.status),
+                             res.solved() ? fmt::format(", {:.2f} s, {:.1f} ms", res.trajectory.duration(),
+                                                        res.stats.time_ms)
+                                          : "");
+  return fig;
+}
+
 int run_plan(const PlanOpts& o) {
-  MapData md = load_map(o.map);
-  const std::string unknown = apply_unknown_policy(md.grid, o.unknown, o.map);
-  const int dim = md.grid.dim();
-
-  std::unique_ptr<Planner> planner;
-  LatticePlanner* lp = nullptr;
-  InputSamplingPlanner* ip = nullptr;
-  json extra;
-  std::optional<Lattice> lattice;
-  if (!o.lattice.empty()) {
-    lattice = read_lattice(o.lattice);
-    if (!lattice->unsearchable_reason.empty())
-      throw FormatError(o.lattice, "", "cannot be searched: " + lattice->unsearchable_reason);
-    if (lattice->params.dynamics.dim != dim)
-      throw FormatError(o.lattice, "dim",
-                        fmt::format("the lattice is {}D but the map {} is {}D", lattice->params.dynamics.dim, o.map, dim));
-  }
-  if (o.planner == "lattice") {
-    if (!lattice) throw InvalidArgument("--planner lattice needs --lattice FILE");
-    if (o.vertices && o.dispersion > 0) throw InvalidArgument("give --vertices or --dispersion, not both");
-    std::size_t k = lattice->default_member();
-    if (o.vertices) k = o.vertices;
-    if (o.dispersion > 0) {
-      const auto kk = lattice->vertices_for_dispersion(o.dispersion);
-      if (!kk) throw InvalidArgument(fmt::format("no member of {} has dispersion <= {}", o.lattice, o.dispersion));
-      k = *kk;
-    }
-    LatticePlannerOptions po;
-    po.lazy = o.lazy && !o.eager;
-    po.epsilon = o.epsilon;
-    po.heuristic = parse_heuristic_kind(o.heuristic);
-    po.record_visited = !o.figure.empty();
-    auto graph = lattice->graph(k);
-    extra["vertices"] = k;
-    extra["dispersion"] = graph->dispersion();
-    extra["edges"] = graph->num_edges();
-    auto p = std::make_unique<LatticePlanner>(graph, po);
-    lp = p.get();
-    planner = std::move(p);
-  } else if (o.planner == "input-sampling") {
-    Dynamics dyn;
-    dyn.dim = dim;
-    dyn.order = parse_control_kind(o.control) == ControlKind::acc ? 2 : 3;
-    double rho = 10;
-    if (lattice) {
-      dyn.limits = lattice->params.dynamics.limits;
-      rho = lattice->params.rho;
-    }
-    if (o.vmax > 0) dyn.limits.vmax = o.vmax;
-    if (o.amax > 0) dyn.limits.amax = o.amax;
-    if (o.jmax > 0) dyn.limits.jmax = o.jmax;
-    if (o.rho > 0) rho = o.rho;
-    if (!lattice && (o.vmax <= 0 || o.amax <= 0))
-      throw InvalidArgument("--planner input-sampling needs --lattice FILE (for limits and rho) or --vmax and --amax");
-    if (dyn.order == 2) dyn.limits.jmax = kInf;
-    // The same baseline as canopy fly and canopy bench (the input capped to the limits).
-    InputSamplingOptions io = baseline_options(dyn, rho, BaselineSpec{o.levels, o.u_max, o.dt});
-    io.epsilon = o.epsilon;
-    io.heuristic = parse_heuristic_kind(o.heuristic);
-    io.record_visited = !o.figure.empty();
-    extra["control"] = to_string(io.control);
-    extra["u_max"] = io.u_max;
-    extra["levels"] = io.levels;
-    extra["dt"] = io.dt;
-    extra["inputs"] = 0;
-    auto p = std::make_unique<InputSamplingPlanner>(io);
-    extra["inputs"] = p->num_inputs();
-    ip = p.get();
-    planner = std::move(p);
-  } else {
-    throw InvalidArgument(fmt::format("--planner must be lattice or input-sampling, got '{}'", o.planner));
-  }
-  const int order = planner->dynamics().order;
-
-  State start(dim, order);
-  if (!o.start.empty()) start = parse_state(o.start, dim, order, "--start");
-  else if (md.start) start = State::at_rest(*md.start, order);
-  else throw InvalidArgument(fmt::format("--start is needed: {} names no start", o.map));
-  VecX goal;
-  if (!o.goal.empty()) goal = parse_position(o.goal, dim, "--goal");
-  else if (md.goal) goal = *md.goal;
-  else throw InvalidArgument(fmt::format("--goal is needed: {} names no goal", o.map));
-  if (!(o.goal_tol > 0)) throw InvalidArgument(fmt::format("--goal-tol must be positive, got {}", o.goal_tol));
-  if (!(o.budget_ms > 0)) throw InvalidArgument(fmt::format("--budget-ms must be positive, got {}", o.budget_ms));
-
-  const OccupancyGrid map = planning_map(md.grid, o.robot_radius);
-  const ClearanceField field = o.dense_check ? ClearanceField() : ClearanceField(map);
-  PlanRequest req;
-  req.map = &map;
-  if (!o.dense_check) req.clearance = &field;
-  req.start = start;
-  req.goal.position = goal;
-  req.goal.tolerance = o.goal_tol;
-  req.budget.wall_ms = o.budget_ms;
-  if (o.work_budget > 0) req.budget.work_units = static_cast<double>(o.work_budget);
-  const PlanResult res = planner->plan(req);
-
-  json j = plan_to_json(res, *planner);
-  j["map"] = o.map;
-  j["lattice"] = o.lattice.empty() ? json(nullptr) : json(o.lattice);
-  j["start"] = {{"position", vec_json(start.pos())}, {"velocity", vec_json(start.vel())}};
-  if (order == 3) j["start"]["acceleration"] = vec_json(start.acc());
-  j["goal"] = vec_json(goal);
-  j["goal_tol"] = o.goal_tol;
-  j["robot_radius"] = o.robot_radius;
-  j["unknown"] = unknown;
-  j["budget_ms"] = o.budget_ms;
-  j["work_budget"] = o.work_budget ? json(o.work_budget) : json(nullptr);
-  j["options"] = extra;
-  j["options"]["lazy"] = o.planner == "lattice" && o.lazy && !o.eager;
-  j["options"]["heuristic"] = o.heuristic;
-  j["options"]["collision"] = o.dense_check ? "dense" : "traced";
-  if (res.status == PlanStatus::invalid_request) throw InvalidArgument("invalid request: " + res.message);
+  LatticeProvider lattices = cli_lattice_provider(false);
+  const PlanOutput p = canopy::run_plan(plan_job(o), lattices);
+  for (const auto& note : p.notes) std::fprintf(stderr, "canopy: note: %s\n", note.c_str());
   {
     std::ofstream out(o.out);
     if (!out) throw Error(fmt::format("{}: cannot write the file", o.out));
-    out << j.dump(2) << "\n";
+    out << p.document.dump(2) << "\n";
   }
-  std::printf("%s: %s", planner->name().c_str(), to_string(res.status));
+  const PlanResult& res = p.result;
+  std::printf("%s: %s", p.planner.c_str(), to_string(res.status));
   if (res.solved()) std::printf(", duration %.3f s, cost %.3f", res.trajectory.duration(), res.cost);
   std::printf(", %llu expansions, %llu collision checks, %llu online BVPs, %.2f ms\n",
               static_cast<unsigned long long>(res.stats.expansions),
               static_cast<unsigned long long>(res.stats.collision_checks),
               static_cast<unsigned long long>(res.stats.online_bvps), res.stats.time_ms);
   if (!res.solved()) std::printf("  %s\n", res.message.c_str());
-
-  if (!o.figure.empty()) {
-    json fig;
-    fig["map"] = map_json(md.grid, map);
-    const auto& visited = lp ? lp->visited() : ip->visited();
-    json vis = json::array();
-    const std::size_t stride = std::max<std::size_t>(1, visited.size() / 20000);
-    for (std::size_t i = 0; i < visited.size(); i += stride) vis.push_back(vec_json(visited[i]));
-    fig["visited"] = vis;
-    json path = json::array();
-    if (res.solved()) {
-      const double T = res.trajectory.duration();
-      const int n = std::max(2, static_cast<int>(T / 0.02));
-      for (int i = 0; i <= n; ++i) {
-        const double t = T * i / n;
-        const VecX p = res.trajectory.eval(0, t), v = res.trajectory.eval(1, t);
-        path.push_back({p[0], p[1], v.norm()});
-      }
-    }
-    fig["path"] = path;
-    fig["start"] = vec_json(start.pos());
-    fig["goal"] = vec_json(goal);
-    fig["goal_tol"] = o.goal_tol;
-    fig["title"] = fmt::format("{} — {}{}", planner->name(), to_string(res.status),
-                               res.solved() ? fmt::format(", {:.2f} s, {:.1f} ms", res.trajectory.duration(),
-                                                          res.stats.time_ms)
-                                            : "");
-    make_figure("plan", fig, o.figure);
-  }
+  if (!o.figure.empty()) make_figure("plan", figure_json(p, o.goal_tol), o.figure);
   return res.solved() ? kExitOk : kExitFailed;
 }
 
@@ -255,7 +157,8 @@ int run_verify(const VerifyOpts& o) {
   MapData md = load_map(o.map);
   std::string unknown = o.unknown;
   if (unknown == "auto" && raw.contains("unknown") && raw["unknown"].is_string()) unknown = raw["unknown"];
-  apply_unknown_policy(md.grid, unknown, o.map);
+  if (const auto note = apply_unknown_policy(md.grid, parse_unknown_policy(unknown), o.map))
+    std::fprintf(stderr, "canopy: note: %s\n", note->c_str());
   VerifyOptions vo;
   vo.order = pf.order;
   vo.limits = pf.limits;

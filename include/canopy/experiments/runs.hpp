@@ -1,0 +1,172 @@
+#pragma once
+/// @file Single runs as library calls (docs/architecture.md, "Single runs"): one plan on a map
+/// (`canopy plan`, Python's canopy.plan) and one simulated mission (`canopy fly`, canopy.fly).
+/// A front end fills a job, calls run_plan / run_fly, and writes or prints what comes back;
+/// it holds no planning logic, so the CLI and the Python module behave alike, down to their
+/// error messages (InvalidArgument / FormatError, worded as docs/errors.md lists them; the
+/// messages name the CLI's flags, e.g. "--goal-tol must be positive, got 0").
+#include <cstdint>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "canopy/experiments/lattice_provider.hpp"
+#include "canopy/lattice/lattice.hpp"
+#include "canopy/map/io.hpp"
+#include "canopy/map/world.hpp"
+#include "canopy/search/heuristic.hpp"
+#include "canopy/search/input_sampling.hpp"
+#include "canopy/search/planner.hpp"
+#include "canopy/sim/mission_file.hpp"
+#include "canopy/sim/simulator.hpp"
+
+namespace canopy {
+
+/// A state from numbers laid out as the CLI reads them: d positions, then optionally d
+/// velocities, then (q = 3) d accelerations; what is left out is zero. Throws InvalidArgument
+/// naming `what` when the count fits none of these or a number is not finite.
+State state_from_numbers(const std::vector<double>& numbers, int dim, int order, const std::string& what);
+/// A position of exactly `dim` finite numbers (InvalidArgument naming `what` otherwise).
+VecX position_from_numbers(const std::vector<double>& numbers, int dim, const std::string& what);
+
+/// What a plan does with the map's unknown cells.
+enum class UnknownPolicy : std::uint8_t {
+  automatic,  ///< occupied, unless the map has no free cell at all (MPL files that mark all non-occupied space -1)
+  free,
+  occupied,
+};
+/// "auto" | "free" | "occupied".
+const char* to_string(UnknownPolicy p);
+/// Throws InvalidArgument "--unknown must be auto, free or occupied, got 'X'".
+UnknownPolicy parse_unknown_policy(const std::string& s);
+/// Sets grid.policy().unknown_is_occupied by `policy`; returns a note for the user when
+/// "auto" found no free cell and so treats the unknown cells as free (`map_name` names the map).
+std::optional<std::string> apply_unknown_policy(OccupancyGrid& grid, UnknownPolicy policy, const std::string& map_name);
+/// The planner of one plan: "lattice" | "input-sampling" (throws InvalidArgument
+/// "--planner must be lattice or input-sampling, got 'X'" otherwise).
+PlannerKind parse_plan_planner(const std::string& s);
+
+/// The input-sampling baseline of one plan: its input grid (capped as in every command,
+/// baseline_options()) and, without a lattice, the limits and rho it plans with.
+struct PlanBaseline {
+  ControlKind control = ControlKind::jerk;  ///< acc: q = 2; jerk: q = 3
+  BaselineSpec grid;
+  double vmax = 0, amax = 0, jmax = 0;  ///< [m/s, m/s^2, m/s^3]; 0: the lattice's (vmax, amax needed without one)
+  double rho = 0;                       ///< time weight [cost units / s]; 0: the lattice's, else 10
+};
+
+/// One plan on a map, as `canopy plan` takes it (defaults are the CLI's).
+struct PlanJob {
+  /// The map: `map` when set (a grid from memory, with optional start and goal), else the
+  /// file `map_path` (any format load_map reads; canopy worlds at `world_resolution`).
+  std::shared_ptr<const MapData> map;
+  std::string map_path;
+  double world_resolution = 0.1;  ///< [m]
+  UnknownPolicy unknown = UnknownPolicy::automatic;
+  /// The lattice: `lattice` when set, else `lattice_path` through the provider (a lattice
+  /// file, or a build config built once and cached). The lattice planner's graph; the
+  /// baseline's limits and rho. Optional for the baseline.
+  std::shared_ptr<const Lattice> lattice;
+  std::string lattice_path;
+  PlannerKind planner = PlannerKind::lattice;  ///< lattice | input_sampling
+  std::size_t vertices = 0;  ///< family member: the first K vertices (0: the lattice's default member)
+  double dispersion = 0;     ///< > 0: the fewest vertices with dispersion <= this [cost units]
+  /// Start: position, then optionally velocity and acceleration (d, 2d or 3d numbers); unset:
+  /// the map's start, at rest.
+  std::optional<std::vector<double>> start;
+  std::optional<std::vector<double>> goal;  ///< goal position (d numbers); unset: the map's
+  double goal_tolerance = 1.0;  ///< goal radius [m] (Euclidean)
+  double robot_radius = 0.3;    ///< [m]
+  double budget_ms = 1000;      ///< wall-clock budget [ms]
+  std::uint64_t work_budget = 0;  ///< > 0: deterministic budget in work units (WorkModel)
+  double epsilon = 1.0;           ///< weighted A* inflation (>= 1)
+  HeuristicKind heuristic = HeuristicKind::min_time;
+  CheckMode check = CheckMode::planner_default;  ///< lattice planner: eager (default) or lazy
+  bool dense_check = false;     ///< dense sampling instead of sphere tracing on the clearance field
+  PlanBaseline baseline;
+  bool record_visited = false;  ///< keep the expanded states' positions (PlanOutput::visited)
+
+  /// Checks what needs neither the map nor the lattice (the rest is checked by run_plan);
+  /// throws InvalidArgument with the CLI's message.
+  void validate() const;
+  /// How messages name the map: map_path, or "the map" for one from memory.
+  std::string map_name() const;
+  /// How messages name the lattice: lattice_path, or "the lattice" for one from memory.
+  std::string lattice_name() const;
+};
+
+/// One plan and what PLAN.json reports about it.
+struct PlanOutput {
+  PlanResult result;
+  std::string planner;  ///< "lattice" | "input-sampling"
+  Dynamics dynamics;    ///< of the plans
+  double rho = 0;
+  State start;          ///< as planned from
+  VecX goal;
+  UnknownPolicy unknown = UnknownPolicy::occupied;  ///< as applied: free or occupied
+  // lattice planner
+  std::size_t vertices = 0;  ///< of the member searched (0 for the baseline)
+  double dispersion = kInf;  ///< of the member [cost units]
+  std::size_t edges = 0;
+  // baseline
+  std::optional<InputSamplingOptions> baseline;  ///< set for the input-sampling planner
+  std::size_t inputs = 0;                        ///< (2n+1)^d
+  std::vector<VecX> visited;  ///< with record_visited: positions of the expanded states
+  std::shared_ptr<const OccupancyGrid> map;           ///< the raw map with the unknown policy applied
+  std::shared_ptr<const OccupancyGrid> planning_map;  ///< inflated by the robot radius (what was searched)
+  /// Things a front end may show the user (e.g. that unknown cells were treated as free).
+  std::vector<std::string> notes;
+  nlohmann::json document;  ///< PLAN.json (docs/formats.md, "PLAN.json")
+};
+
+/// Loads the map, applies the unknown policy, builds the planner, plans once. Throws
+/// InvalidArgument / FormatError (the CLI's messages) for unusable input, including a request
+/// the planner calls invalid_request ("invalid request: ..."); every other status is
+/// returned. The lattice comes from `lattices` unless the job holds one.
+PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices);
+
+/// The paper-like default world of `canopy fly`: 2D, 100 m x 20 m, sparse to dense along x
+/// (average corridor width 8.13 m -> 1.91 m in four strips), from `seed`.
+World default_forest(std::uint64_t seed);
+
+/// One simulated mission, as `canopy fly` takes it.
+struct FlyJob {
+  /// The world: `world` when set, else the file `world_path`, else default_forest(seed).
+  std::optional<World> world;
+  std::string world_path;
+  std::uint64_t seed = 1;
+  /// The mission: `mission` when set, else the file `mission_path`, else the data
+  /// directory's missions/default.yaml.
+  std::optional<MissionFile> mission;
+  std::string mission_path;
+  // Overrides of the mission (unset / empty / 0: the mission's).
+  std::optional<PlannerKind> planner;
+  std::vector<std::string> lattices;  ///< lattice files or build configs, one family each
+  std::size_t vertices = 0;           ///< lattice planner: member size
+  double budget_ms = 0;               ///< planning budget per replan [ms]; the replan period grows to hold it
+  std::optional<TimingMode> timing;
+  /// Throws InvalidArgument for a negative or non-finite budget.
+  void validate() const;
+};
+
+/// One mission and what it was flown with.
+struct FlyOutput {
+  SimResult result;
+  MissionFile mission;       ///< as flown (overrides applied)
+  std::string mission_path;  ///< "" for a mission from memory
+  World world;
+  std::string world_name;    ///< the world file, or "default forest, seed N"
+  std::uint64_t seed = 1;
+  /// summary.json (docs/formats.md, "Mission logs"): summary_json() of the result plus the
+  /// world, mission, lattices, timing, budget, replan period and seed.
+  nlohmann::json summary() const;
+};
+
+/// Resolves the mission and the world, builds the planner (make_planner), flies. Throws
+/// FormatError / InvalidArgument (the CLI's messages) for unusable input; a mission that
+/// fails is a result (its outcome), not an exception.
+FlyOutput run_fly(const FlyJob& job, LatticeProvider& lattices);
+
+}  // namespace canopy

@@ -1,0 +1,326 @@
+#include "canopy/experiments/runs.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "canopy/core/error.hpp"
+#include "canopy/experiments/data.hpp"
+#include "canopy/experiments/factory.hpp"
+#include "canopy/map/generators.hpp"
+#include "canopy/search/collision.hpp"
+#include "canopy/search/lattice_planner.hpp"
+#include "canopy/search/plan_io.hpp"
+
+namespace canopy {
+
+namespace {
+
+using nlohmann::json;
+namespace fs = std::filesystem;
+
+json vec_json(const VecX& v) {
+  json a = json::array();
+  for (int i = 0; i < v.size(); ++i) a.push_back(v[i]);
+  return a;
+}
+
+void check_finite(const std::vector<double>& numbers, const std::string& what) {
+  for (double v : numbers)
+    if (!std::isfinite(v)) throw InvalidArgument(fmt::format("{}: '{}' is not finite", what, v));
+}
+
+/// The lattice of a job, checked against the map's dimension (null when the job has none).
+std::shared_ptr<const Lattice> job_lattice(const PlanJob& job, LatticeProvider& lattices, int dim) {
+  std::shared_ptr<const Lattice> lat = job.lattice;
+  if (!lat && !job.lattice_path.empty()) {
+    // Same wording as the map readers (and read_lattice) for a file that is not there.
+    if (!fs::exists(job.lattice_path)) throw FormatError(job.lattice_path, "", "cannot open file");
+    lat = lattices.get(job.lattice_path);
+  }
+  if (!lat) return nullptr;
+  if (!lat->unsearchable_reason.empty())
+    throw FormatError(job.lattice_name(), "", "cannot be searched: " + lat->unsearchable_reason);
+  if (lat->params.dynamics.dim != dim)
+    throw FormatError(job.lattice_name(), "dim",
+                      fmt::format("the lattice is {}D but the map {} is {}D", lat->params.dynamics.dim, job.map_name(), dim));
+  return lat;
+}
+
+}  // namespace
+
+State state_from_numbers(const std::vector<double>& v, int dim, int order, const std::string& what) {
+  const int n = static_cast<int>(v.size());
+  if (n % dim != 0 || n / dim < 1 || n / dim > order)
+    throw InvalidArgument(fmt::format("{}: expected {} numbers (position){}{}, got {}", what, dim,
+                                      order >= 2 ? fmt::format(", {} (with velocity)", 2 * dim) : "",
+                                      order >= 3 ? fmt::format(" or {} (with acceleration)", 3 * dim) : "", n));
+  check_finite(v, what);
+  State s(dim, order);
+  for (int k = 0; k < n / dim; ++k)
+    for (int i = 0; i < dim; ++i) s(k, i) = v[static_cast<std::size_t>(k * dim + i)];
+  return s;
+}
+
+VecX position_from_numbers(const std::vector<double>& v, int dim, const std::string& what) {
+  if (static_cast<int>(v.size()) != dim)
+    throw InvalidArgument(fmt::format("{}: expected {} numbers, got {}", what, dim, v.size()));
+  check_finite(v, what);
+  VecX p(dim);
+  for (int i = 0; i < dim; ++i) p[i] = v[static_cast<std::size_t>(i)];
+  return p;
+}
+
+const char* to_string(UnknownPolicy p) {
+  switch (p) {
+    case UnknownPolicy::automatic: return "auto";
+    case UnknownPolicy::free: return "free";
+    case UnknownPolicy::occupied: return "occupied";
+  }
+  return "?";
+}
+
+UnknownPolicy parse_unknown_policy(const std::string& s) {
+  for (auto p : {UnknownPolicy::automatic, UnknownPolicy::free, UnknownPolicy::occupied})
+    if (s == to_string(p)) return p;
+  throw InvalidArgument(fmt::format("--unknown must be auto, free or occupied, got '{}'", s));
+}
+
+std::optional<std::string> apply_unknown_policy(OccupancyGrid& grid, UnknownPolicy policy, const std::string& name) {
+  switch (policy) {
+    case UnknownPolicy::occupied: grid.policy().unknown_is_occupied = true; break;
+    case UnknownPolicy::free: grid.policy().unknown_is_occupied = false; break;
+    case UnknownPolicy::automatic: {
+      const bool any_free = std::find(grid.cells().begin(), grid.cells().end(),
+                                      static_cast<std::uint8_t>(Cell::free)) != grid.cells().end();
+      grid.policy().unknown_is_occupied = any_free;
+      if (!any_free && grid.unknown_fraction() > 0)
+        return fmt::format("{} has no free cell; its unknown cells are treated as free (--unknown)", name);
+      break;
+    }
+  }
+  return std::nullopt;
+}
+
+PlannerKind parse_plan_planner(const std::string& s) {
+  if (s == "lattice") return PlannerKind::lattice;
+  if (s == "input-sampling") return PlannerKind::input_sampling;
+  throw InvalidArgument(fmt::format("--planner must be lattice or input-sampling, got '{}'", s));
+}
+
+std::string PlanJob::map_name() const { return map ? std::string("the map") : map_path; }
+std::string PlanJob::lattice_name() const { return lattice ? std::string("the lattice") : lattice_path; }
+
+void PlanJob::validate() const {
+  if (!map && map_path.empty()) throw InvalidArgument("--map is required");
+  if (planner == PlannerKind::adaptive)
+    throw InvalidArgument("--planner must be lattice or input-sampling, got 'adaptive'");
+  const bool has_lattice = lattice || !lattice_path.empty();
+  if (planner == PlannerKind::lattice) {
+    if (!has_lattice) throw InvalidArgument("--planner lattice needs --lattice FILE");
+    if (vertices && dispersion > 0) throw InvalidArgument("give --vertices or --dispersion, not both");
+  } else if (!has_lattice && (baseline.vmax <= 0 || baseline.amax <= 0)) {
+    throw InvalidArgument("--planner input-sampling needs --lattice FILE (for limits and rho) or --vmax and --amax");
+  }
+  if (!(goal_tolerance > 0)) throw InvalidArgument(fmt::format("--goal-tol must be positive, got {}", goal_tolerance));
+  if (!(budget_ms > 0)) throw InvalidArgument(fmt::format("--budget-ms must be positive, got {}", budget_ms));
+}
+
+PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices) {
+  job.validate();
+  PlanOutput out;
+  MapData md = job.map ? *job.map : load_map(job.map_path, job.world_resolution);
+  if (auto note = apply_unknown_policy(md.grid, job.unknown, job.map_name())) out.notes.push_back(*note);
+  out.unknown = md.grid.policy().unknown_is_occupied ? UnknownPolicy::occupied : UnknownPolicy::free;
+  const int dim = md.grid.dim();
+  const auto lattice = job_lattice(job, lattices, dim);
+
+  json options;
+  std::unique_ptr<Planner> planner;
+  LatticePlanner* lattice_planner = nullptr;
+  InputSamplingPlanner* baseline_planner = nullptr;
+  if (job.planner == PlannerKind::lattice) {
+    std::size_t k = job.vertices ? job.vertices : lattice->default_member();
+    if (job.dispersion > 0) {
+      const auto kk = lattice->vertices_for_dispersion(job.dispersion);
+      if (!kk)
+        throw InvalidArgument(fmt::format("no member of {} has dispersion <= {}", job.lattice_name(), job.dispersion));
+      k = *kk;
+    }
+    LatticePlannerOptions po;
+    po.lazy = job.check == CheckMode::lazy;
+    po.epsilon = job.epsilon;
+    po.heuristic = job.heuristic;
+    po.record_visited = job.record_visited;
+    auto graph = lattice->graph(k);
+    out.vertices = k;
+    out.dispersion = graph->dispersion();
+    out.edges = graph->num_edges();
+    options["vertices"] = out.vertices;
+    options["dispersion"] = out.dispersion;
+    options["edges"] = out.edges;
+    auto p = std::make_unique<LatticePlanner>(graph, po);
+    lattice_planner = p.get();
+    planner = std::move(p);
+  } else {
+    const PlanBaseline& b = job.baseline;
+    Dynamics dyn;
+    dyn.dim = dim;
+    dyn.order = b.control == ControlKind::acc ? 2 : 3;
+    double rho = 10;
+    if (lattice) {
+      dyn.limits = lattice->params.dynamics.limits;
+      rho = lattice->params.rho;
+    }
+    if (b.vmax > 0) dyn.limits.vmax = b.vmax;
+    if (b.amax > 0) dyn.limits.amax = b.amax;
+    if (b.jmax > 0) dyn.limits.jmax = b.jmax;
+    if (b.rho > 0) rho = b.rho;
+    if (dyn.order == 2) dyn.limits.jmax = kInf;
+    // The same baseline as canopy fly and canopy bench (the input capped to the limits).
+    InputSamplingOptions io = baseline_options(dyn, rho, b.grid);
+    io.epsilon = job.epsilon;
+    io.heuristic = job.heuristic;
+    io.record_visited = job.record_visited;
+    auto p = std::make_unique<InputSamplingPlanner>(io);
+    out.inputs = p->num_inputs();
+    out.baseline = io;
+    options["control"] = to_string(io.control);
+    options["u_max"] = io.u_max;
+    options["levels"] = io.levels;
+    options["dt"] = io.dt;
+    options["inputs"] = out.inputs;
+    baseline_planner = p.get();
+    planner = std::move(p);
+  }
+  const int order = planner->dynamics().order;
+
+  if (job.start) out.start = state_from_numbers(*job.start, dim, order, "--start");
+  else if (md.start) out.start = State::at_rest(*md.start, order);
+  else throw InvalidArgument(fmt::format("--start is needed: {} names no start", job.map_name()));
+  if (job.goal) out.goal = position_from_numbers(*job.goal, dim, "--goal");
+  else if (md.goal) out.goal = *md.goal;
+  else throw InvalidArgument(fmt::format("--goal is needed: {} names no goal", job.map_name()));
+
+  auto map = std::make_shared<const OccupancyGrid>(planning_map(md.grid, job.robot_radius));
+  const ClearanceField field = job.dense_check ? ClearanceField() : ClearanceField(*map);
+  PlanRequest req;
+  req.map = map.get();
+  if (!job.dense_check) req.clearance = &field;
+  req.start = out.start;
+  req.goal.position = out.goal;
+  req.goal.tolerance = job.goal_tolerance;
+  req.budget.wall_ms = job.budget_ms;
+  if (job.work_budget > 0) req.budget.work_units = static_cast<double>(job.work_budget);
+  out.result = planner->plan(req);
+  if (out.result.status == PlanStatus::invalid_request) throw InvalidArgument("invalid request: " + out.result.message);
+
+  out.planner = planner->name();
+  out.dynamics = planner->dynamics();
+  out.rho = planner->rho();
+  if (lattice_planner) out.visited = lattice_planner->visited();
+  if (baseline_planner) out.visited = baseline_planner->visited();
+  out.map = std::make_shared<const OccupancyGrid>(std::move(md.grid));
+  out.planning_map = std::move(map);
+
+  json& j = out.document;
+  j = plan_to_json(out.result, *planner);
+  j["map"] = job.map ? json(nullptr) : json(job.map_path);
+  j["lattice"] = job.lattice || job.lattice_path.empty() ? json(nullptr) : json(job.lattice_path);
+  j["start"] = {{"position", vec_json(out.start.pos())}, {"velocity", vec_json(out.start.vel())}};
+  if (order == 3) j["start"]["acceleration"] = vec_json(out.start.acc());
+  j["goal"] = vec_json(out.goal);
+  j["goal_tol"] = job.goal_tolerance;
+  j["robot_radius"] = job.robot_radius;
+  j["unknown"] = to_string(out.unknown);
+  j["budget_ms"] = job.budget_ms;
+  j["work_budget"] = job.work_budget ? json(job.work_budget) : json(nullptr);
+  j["options"] = options;
+  j["options"]["lazy"] = job.planner == PlannerKind::lattice && job.check == CheckMode::lazy;
+  j["options"]["heuristic"] = to_string(job.heuristic);
+  j["options"]["collision"] = job.dense_check ? "dense" : "traced";
+  return out;
+}
+
+World default_forest(std::uint64_t seed) {
+  ForestConfig fc;
+  fc.dim = 2;
+  fc.lower = VecX::Zero(2);
+  fc.upper = VecX(2);
+  fc.upper << 100, 20;
+  fc.seed = seed;
+  fc.placement = Placement::poisson;
+  VecX s(2), g(2);
+  s << 2, 10;
+  g << 98, 10;
+  fc.start = s;
+  fc.goal = g;
+  fc.clear_radius = 2.0;
+  const double widths[4] = {8.13, 5.0, 3.0, 1.91};
+  for (int i = 0; i < 4; ++i)
+    fc.regions.push_back({i * 25.0, (i + 1) * 25.0, {DensitySpec::Kind::corridor_width, widths[i]}});
+  return generate_forest(fc);
+}
+
+void FlyJob::validate() const {
+  if (!(budget_ms >= 0) || !std::isfinite(budget_ms))
+    throw InvalidArgument(fmt::format("--budget-ms must be positive, got {}", budget_ms));
+}
+
+FlyOutput run_fly(const FlyJob& job, LatticeProvider& lattices) {
+  job.validate();
+  FlyOutput out;
+  out.seed = job.seed;
+  // The mission (the data directory's default one when none is given).
+  if (job.mission) {
+    out.mission = *job.mission;
+    out.mission_path = job.mission->source;
+  } else {
+    out.mission_path = job.mission_path.empty() ? data_file("missions/default.yaml").string() : job.mission_path;
+    out.mission = read_mission_file(out.mission_path);
+  }
+  MissionFile& mf = out.mission;
+  PlannerSpec& spec = mf.planner;
+  if (job.planner) spec.kind = *job.planner;
+  if (!job.lattices.empty()) spec.lattices = job.lattices;
+  if (job.vertices) spec.vertices = job.vertices;
+  if (job.budget_ms > 0) {
+    mf.sim.mission.budget_ms = job.budget_ms;
+    mf.sim.mission.replan_period = std::max(mf.sim.mission.replan_period, job.budget_ms / 1000.0);
+  }
+  if (job.timing) mf.sim.mission.timing = *job.timing;
+  if (spec.lattices.empty()) throw FormatError(out.mission_path, "lattices", "no lattice given (--lattice or lattices:)");
+
+  if (job.world) {
+    out.world = *job.world;
+    out.world_name = job.world_path.empty() ? "the world" : job.world_path;
+  } else if (!job.world_path.empty()) {
+    out.world = read_world(job.world_path);
+    out.world_name = job.world_path;
+  } else {
+    out.world = default_forest(job.seed);
+    out.world_name = fmt::format("default forest, seed {}", job.seed);
+  }
+  if (!out.world.start || !out.world.goal)
+    throw FormatError(out.world_name, "start", "the world needs a start and a goal to fly");
+
+  check_planner_dimension(spec, lattices, out.world.dim);
+  const std::unique_ptr<Planner> planner = make_planner(spec, lattices);
+  out.result = simulate(out.world, *planner, mf.sim);
+  return out;
+}
+
+json FlyOutput::summary() const {
+  json s = json::parse(summary_json(result));
+  s["world"] = world_name;
+  s["mission"] = mission_path;
+  s["lattices"] = mission.planner.lattices;
+  s["timing"] = to_string(mission.sim.mission.timing);
+  s["budget_ms"] = mission.sim.mission.budget_ms;
+  s["replan_period_s"] = mission.sim.mission.replan_period;
+  s["seed"] = seed;
+  return s;
+}
+
+}  // namespace canopy
