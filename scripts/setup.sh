@@ -9,6 +9,7 @@ packages=(
   libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   python3 python3-matplotlib python3-numpy
+  python3-dev python3-pytest pybind11-dev
   clang libclang-rt-14-dev
 )
 

@@ -1,0 +1,71 @@
+# The canopy Python module (docs/architecture.md, "Python module"): the package canopy/ (pure
+# Python) around the extension canopy._canopy (pybind11, python/src/*.cpp), laid out in the
+# build tree as <build>/python/canopy/ so that PYTHONPATH=<build>/python imports it, and
+# installed into the dist-packages directory of Debian's interpreter.
+set(pkg_dir ${CMAKE_CURRENT_BINARY_DIR}/canopy)
+
+file(GLOB binding_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+pybind11_add_module(canopy_python MODULE NO_EXTRAS ${binding_sources})
+set_target_properties(canopy_python PROPERTIES
+  OUTPUT_NAME _canopy
+  LIBRARY_OUTPUT_DIRECTORY ${pkg_dir}
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON)
+target_link_libraries(canopy_python PRIVATE canopy::experiments)
+target_compile_definitions(canopy_python PRIVATE CANOPY_VERSION="${PROJECT_VERSION}")
+canopy_warnings(canopy_python)
+
+# The package's Python files, copied next to the extension at build time.
+file(GLOB package_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/canopy/*.py)
+set(package_copies "")
+foreach(src ${package_sources})
+  get_filename_component(name ${src} NAME)
+  add_custom_command(OUTPUT ${pkg_dir}/${name}
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${src} ${pkg_dir}/${name}
+    DEPENDS ${src} COMMENT "canopy python: ${name}")
+  list(APPEND package_copies ${pkg_dir}/${name})
+endforeach()
+add_custom_target(canopy_python_package ALL DEPENDS ${package_copies})
+add_dependencies(canopy_python canopy_python_package)
+
+# Install where /usr/bin/python3 looks (Debian): <prefix>/lib/python3.X/dist-packages for the
+# prefix /usr/local, <prefix>/lib/python3/dist-packages otherwise (the system prefix /usr; any
+# other prefix needs PYTHONPATH=<prefix>/lib/python3/dist-packages). Decided at install time, so
+# `cmake --install build/release --prefix P` follows P.
+set(CANOPY_PYTHON_INSTALL_DIR "" CACHE STRING
+    "Install directory of the canopy Python package relative to the prefix (empty: Debian's dist-packages rule)")
+set(py_local_dir "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages")
+install(CODE "
+  set(canopy_py_dir \"${CANOPY_PYTHON_INSTALL_DIR}\")
+  if(NOT canopy_py_dir)
+    if(CMAKE_INSTALL_PREFIX STREQUAL \"/usr/local\")
+      set(canopy_py_dir \"${py_local_dir}\")
+    else()
+      set(canopy_py_dir \"lib/python3/dist-packages\")
+    endif()
+  endif()
+  file(INSTALL DESTINATION \"\${CMAKE_INSTALL_PREFIX}/\${canopy_py_dir}/canopy\" TYPE FILE FILES ${package_sources})
+  file(INSTALL DESTINATION \"\${CMAKE_INSTALL_PREFIX}/\${canopy_py_dir}/canopy\" TYPE MODULE FILES \"$<TARGET_FILE:canopy_python>\")
+")
+
+# The pytest suite, one ctest per file (label python), against the build tree's package and the
+# built `canopy` command (the round trips compare its outputs with the module's).
+if(CANOPY_BUILD_TESTS)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/test_*.py)
+  set(test_env
+    "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}"
+    "PYTHONDONTWRITEBYTECODE=1"
+    "CANOPY_CACHE_DIR=${CMAKE_CURRENT_BINARY_DIR}/test-cache"
+    "CANOPY_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  if(TARGET canopy_cli)
+    list(APPEND test_env "CANOPY_EXE=$<TARGET_FILE:canopy_cli>")
+  endif()
+  foreach(test_file ${python_tests})
+    get_filename_component(name ${test_file} NAME_WE)
+    add_test(NAME python.${name}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(python.${name} PROPERTIES LABELS "python" ENVIRONMENT "${test_env}" TIMEOUT 600)
+  endforeach()
+endif()
+

@@ -1,0 +1,91 @@
+"""canopy.fly against `canopy fly` on the same world and mission: the same summary.json and
+log.csv (work timing makes both bit-reproducible), and the same errors."""
+import csv
+import json
+
+import numpy as np
+import pytest
+
+import canopy
+
+WORLD = """format: canopy_world
+dim: 2
+bounds: {lower: [0, 0], upper: [26, 12]}
+start: [2, 6]
+goal: [24, 6]
+trees:
+  - [8, 6.5, 0.3]
+  - [12, 4, 0.25]
+  - [15, 8, 0.3]
+  - [19, 5.5, 0.35]
+"""
+
+
+@pytest.fixture(scope="module")
+def inputs(work, lattice_file):
+    world = work / "world.yaml"
+    world.write_text(WORLD)
+    mission = work / "mission.yaml"
+    mission.write_text(f"planner: adaptive\nlattices: [{lattice_file}]\nmax_time: 60\nrobot_radius: 0.25\n")
+    return world, mission
+
+
+def read_csv(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.parametrize("overrides,args", [
+    ({}, []),
+    ({"planner": "input-sampling", "budget_ms": 200}, ["--planner", "input-sampling", "--budget-ms", 200]),
+])
+def test_flight_is_the_commands(cli, work, inputs, overrides, args):
+    world, mission = inputs
+    out = work / f"fly{len(args)}"
+    cli("fly", world, "--mission", mission, "-o", out, "--no-plots", "-q", *args, check=0)
+    ref = json.loads((out / "summary.json").read_text())
+    f = canopy.fly(world, mission=mission, **overrides)
+    assert f.success and f.outcome == "success"
+    assert f.summary == ref
+    rows = read_csv(out / "log.csv")  # numbers with 6 significant digits (docs/formats.md)
+    log = f.log
+    assert len(log["time"]) == len(rows) > 0
+    for col in ("time", "plan_start", "speed", "distance_to_goal", "planning_ms", "budget_ms", "vmax", "period"):
+        np.testing.assert_allclose(log[col], [float(r[col]) for r in rows], rtol=1e-5, atol=1e-12, err_msg=col)
+    for col in ("index", "collision_checks", "expansions", "online_bvps", "generated", "vertices", "revealed"):
+        assert log[col].tolist() == [int(r[col]) for r in rows], col
+    assert log["status"].tolist() == [r["status"] for r in rows]
+    assert log["committed"].tolist() == [r["committed"] == "1" for r in rows]
+    np.testing.assert_allclose(log["position"][:, 0], [float(r["px"]) for r in rows], rtol=1e-5, atol=1e-12)
+    np.testing.assert_allclose(log["velocity"][:, 1], [float(r["vy"]) for r in rows], rtol=1e-5, atol=1e-12)
+    traj = read_csv(out / "trajectory.csv")
+    t = f.trajectory
+    assert t["position"].shape == (len(traj), 2) and t["position"].flags.c_contiguous
+    np.testing.assert_allclose(t["t"], [float(r["t"]) for r in traj], rtol=1e-5, atol=1e-12)
+    np.testing.assert_allclose(t["position"][:, 1], [float(r["py"]) for r in traj], rtol=1e-5, atol=1e-12)
+    assert f.trees.shape == (4, 3)
+    np.testing.assert_array_equal(f.bounds[1], [26, 12])
+
+
+def test_fly_errors_are_the_commands(cli, work, inputs, lattice_file):
+    world, mission = inputs
+    out = work / "fly_err"
+    missing = work / "missing.yaml"
+    cases = [
+        ({"mission": missing}, ["--mission", missing]),
+        ({"mission": mission, "lattices": [work / "missing.lattice"]}, ["--mission", mission, "--lattice", work / "missing.lattice"]),
+        ({"mission": mission, "planner": "lattice", "vertices": 99}, ["--mission", mission, "--planner", "lattice", "--vertices", 99]),
+    ]
+    for kwargs, args in cases:
+        expected = cli.error("fly", world, "-o", out, *args)
+        with pytest.raises(ValueError) as e:
+            canopy.fly(world, **kwargs)
+        assert str(e.value) == expected
+    nostart = work / "world_nostart.yaml"
+    nostart.write_text("format: canopy_world\ndim: 2\nbounds: {lower: [0, 0], upper: [10, 5]}\n")
+    expected = cli.error("fly", nostart, "--mission", mission, "-o", out)
+    with pytest.raises(canopy.FormatError) as e:
+        canopy.fly(nostart, mission=mission)
+    assert str(e.value) == expected and e.value.field == "start"
+    with pytest.raises(canopy.InvalidArgument):
+        canopy.fly(world, mission=mission, planner="rrt")
