@@ -26,6 +26,7 @@ else()
   set(canopy_python_default ON)
 endif()
 option(CANOPY_BUILD_PYTHON "Build the Python module (python/) when pybind11 and Python's headers are found" ${canopy_python_default})
+option(CANOPY_BUILD_EXAMPLES "Build the example programs (examples/) and run them as tests" ON)
 set(CANOPY_PYTHON_EXECUTABLE "/usr/bin/python3" CACHE FILEPATH
     "The interpreter the Python module is built for, tested with and installed for (Debian's, which has numpy)")
 
@@ -63,6 +64,10 @@ endif()
 if(CANOPY_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(CANOPY_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 
 if(CANOPY_BUILD_PYTHON)
