@@ -69,3 +69,15 @@ if(CANOPY_BUILD_TESTS)
   endforeach()
 endif()
 
+# The Python examples (examples/python/), run briefly like the C++ ones.
+if(CANOPY_BUILD_TESTS)
+  set(examples_dir ${PROJECT_SOURCE_DIR}/examples/python)
+  add_test(NAME python.example_plan_forest
+    COMMAND ${Python_EXECUTABLE} ${examples_dir}/plan_forest.py -o ${CMAKE_CURRENT_BINARY_DIR}/plan_forest.png
+            --width 30 --trees 40)
+  add_test(NAME python.example_dispersion_sweep
+    COMMAND ${Python_EXECUTABLE} ${examples_dir}/dispersion_sweep.py
+            --figure ${CMAKE_CURRENT_BINARY_DIR}/dispersion_sweep.png)
+  set_tests_properties(python.example_plan_forest python.example_dispersion_sweep PROPERTIES
+    LABELS "python;examples" ENVIRONMENT "${test_env}" TIMEOUT 600)
+endif()
