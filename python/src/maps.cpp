@@ -68,10 +68,10 @@ std::shared_ptr<MapData> from_array(const py::array& occupancy, double resolutio
   return md;
 }
 
-std::shared_ptr<MapData> load(const py::object& path, double world_resolution) {
+std::shared_ptr<MapData> load(const py::object& path, double world_resolution, const std::string& topic) {
   const std::string p = path_of(path);
   py::gil_scoped_release release;
-  return std::make_shared<MapData>(load_map(p, world_resolution));
+  return std::make_shared<MapData>(load_map(p, MapReadOptions{world_resolution, topic}));
 }
 
 py::object optional_array(const std::optional<VecX>& v) { return v ? py::object(to_array(*v)) : py::none(); }
@@ -91,13 +91,14 @@ and read by index. Values: bool (True occupied) or integers 0 free, 100 occupied
 resolution: cell size [m]; origin: the lower corner of cell (0, 0[, 0]) [m] (default zeros);
 start, goal: positions [m] that plan() uses when it is given none.
 
-Map.load(path) reads any map file canopy plan reads (MPL/JPS YAML, ROS map_server YAML, canopy
-world).)doc")
+Map.load(path) reads any map file canopy plan reads (MPL/JPS YAML, ROS map_server YAML, ROS
+bag, canopy world).)doc")
       .def(py::init(&from_array), py::arg("occupancy"), py::arg("resolution"), py::arg("origin") = py::none(),
            py::arg("start") = py::none(), py::arg("goal") = py::none())
-      .def_static("load", &load, py::arg("path"), py::arg("world_resolution") = 0.1,
+      .def_static("load", &load, py::arg("path"), py::arg("world_resolution") = 0.1, py::arg("topic") = "",
                   "Reads a map file (format told apart by content); canopy worlds are rasterised at "
-                  "world_resolution [m]. Raises canopy.FormatError (a ValueError) naming file, field and problem.")
+                  "world_resolution [m]; from a ROS bag the map on `topic` (default: the first map message). "
+                  "Raises canopy.FormatError (a ValueError) naming file, field and problem.")
       .def(
           "save",
           [](const MapData& md, const py::object& path) {
@@ -122,7 +123,7 @@ world).)doc")
       .def_property_readonly("start", [](const MapData& md) { return optional_array(md.start); }, "[m] or None")
       .def_property_readonly("goal", [](const MapData& md) { return optional_array(md.goal); }, "[m] or None")
       .def_property_readonly("kind", [](const MapData& md) { return md.kind; },
-                             "'mpl' | 'map_server' | 'world' | 'array'")
+                             "'mpl' | 'map_server' | 'rosbag' | 'world' | 'array'")
       .def(
           "occupancy",
           [](const MapData& md) {

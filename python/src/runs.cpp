@@ -23,7 +23,8 @@ py::dict limits_dict(const Limits& x) {
   return d;
 }
 
-PlanPtr plan(const py::object& map, const py::object& lattice, const std::string& planner, std::size_t vertices,
+PlanPtr plan(const py::object& map, const py::object& lattice, const std::string& topic, const std::string& planner,
+             std::size_t vertices,
              double dispersion, const py::object& start, const py::object& goal, double goal_tol, double robot_radius,
              const std::string& unknown, double budget_ms, std::uint64_t work_budget, double epsilon,
              const std::string& heuristic, bool lazy, bool dense_check, const std::string& control, double u_max,
@@ -31,6 +32,7 @@ PlanPtr plan(const py::object& map, const py::object& lattice, const std::string
   PlanJob job;
   if (py::isinstance<MapData>(map)) job.map = map.cast<std::shared_ptr<MapData>>();
   else job.map_path = path_of(map);
+  job.map_options.topic = topic;
   job.unknown = parse_unknown_policy(unknown);
   if (py::isinstance<Lattice>(lattice)) job.lattice = lattice.cast<std::shared_ptr<Lattice>>();
   else if (!lattice.is_none()) job.lattice_path = path_of(lattice);
@@ -258,7 +260,8 @@ void bind_runs(py::module_& m) {
                                              : "");
       });
 
-  m.def("plan", &plan, py::arg("map"), py::arg("lattice") = py::none(), py::kw_only(), py::arg("planner") = "lattice",
+  m.def("plan", &plan, py::arg("map"), py::arg("lattice") = py::none(), py::kw_only(), py::arg("topic") = "",
+        py::arg("planner") = "lattice",
         py::arg("vertices") = 0, py::arg("dispersion") = 0.0, py::arg("start") = py::none(),
         py::arg("goal") = py::none(), py::arg("goal_tol") = 1.0, py::arg("robot_radius") = 0.3,
         py::arg("unknown") = "auto", py::arg("budget_ms") = 1000.0, py::arg("work_budget") = 0,
@@ -268,7 +271,7 @@ void bind_runs(py::module_& m) {
         py::arg("rho") = 0.0, py::arg("record_visited") = false,
         R"doc(One plan, as `canopy plan` makes it (same options, same defaults, same PLAN.json).
 
-map: a Map, or a map file path.  lattice: a Lattice, a lattice file, or a build config (.yaml,
+map: a Map, or a map file path (topic: the map topic of a ROS bag).  lattice: a Lattice, a lattice file, or a build config (.yaml,
     built once and cached in lattice_cache_dir()); needed by the lattice planner, optional for
     the baseline (its limits and rho).  Paths are loaded once per process and shared.
 planner: 'lattice' | 'input-sampling'.

@@ -130,7 +130,7 @@ void PlanJob::validate() const {
 PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices) {
   job.validate();
   PlanOutput out;
-  MapData md = job.map ? *job.map : load_map(job.map_path, job.world_resolution);
+  MapData md = job.map ? *job.map : load_map(job.map_path, job.map_options);
   if (auto note = apply_unknown_policy(md.grid, job.unknown, job.map_name())) out.notes.push_back(*note);
   out.unknown = md.grid.policy().unknown_is_occupied ? UnknownPolicy::occupied : UnknownPolicy::free;
   const int dim = md.grid.dim();

@@ -133,6 +133,28 @@ TEST(FuzzRegressions, WorldTreeFarOutsideBounds) {
   for (auto c : m.grid.cells()) EXPECT_EQ(c, static_cast<std::uint8_t>(canopy::Cell::free));
 }
 
+// rosbag_fuzz: the header of the connection record inside the chunk names topic /v/xel_map,
+// its data and the index's copy of the connection /voxel_map. The later record replaced the
+// earlier, so the map came from /v/xel_map, yet asking for that topic found nothing (the index
+// said the chunk held only /voxel_map). The topics of a record and the copies of a connection
+// must agree now (tests/map/rosbag_test.cpp has both cases).
+TEST(FuzzRegressions, BagConnectionRecordsDisagree) {
+  const auto e = expect_format_error([&] { (void)canopy::load_map(input_path("rosbag_connection_disagrees.bag")); });
+  EXPECT_EQ(e.field(), "chunk at byte 4109: record at byte 0 (connection)") << e.what();
+  EXPECT_EQ(e.problem(), "topic '/voxel_map' in its data, '/v/xel_map' in its header");
+}
+
+// rosbag_fuzz: the index's chunk info of the first chunk lists connections 2 and 0 (/imu,
+// /map), the chunk holds messages on 2 and 1 (/voxel_map, at the earliest time). Without a
+// topic the chunk was read (it lists a map connection) and its VoxelMap won; with the topic
+// /voxel_map it was skipped by the index and the topic "held no message". A chunk that is read
+// must now hold exactly the messages its chunk info counts.
+TEST(FuzzRegressions, BagIndexMissesAConnection) {
+  const auto e = expect_format_error([&] { (void)canopy::load_map(input_path("rosbag_index_misses_connection.bag")); });
+  EXPECT_EQ(e.field(), "record at byte 4109 (chunk)") << e.what();
+  EXPECT_EQ(e.problem(), "holds messages per connection {1: 1, 2: 1}, its chunk info in the index says {0: 1, 2: 1}");
+}
+
 }  // namespace
 
 // mission_file_fuzz (in CI): a mapping used as a key, `{ ...: 01ption.5}:`, made the key check's

@@ -60,10 +60,11 @@ struct PlanBaseline {
 /// One plan on a map, as `canopy plan` takes it (defaults are the CLI's).
 struct PlanJob {
   /// The map: `map` when set (a grid from memory, with optional start and goal), else the
-  /// file `map_path` (any format load_map reads; canopy worlds at `world_resolution`).
+  /// file `map_path` (any format load_map reads, with `map_options`: the resolution canopy
+  /// worlds are rasterised at, the topic of a ROS bag).
   std::shared_ptr<const MapData> map;
   std::string map_path;
-  double world_resolution = 0.1;  ///< [m]
+  MapReadOptions map_options;
   UnknownPolicy unknown = UnknownPolicy::automatic;
   /// The lattice: `lattice` when set, else `lattice_path` through the provider (a lattice
   /// file, or a build config built once and cached). The lattice planner's graph; the
