@@ -1,0 +1,182 @@
+// The single-run API (experiments/runs.hpp) called directly: maps and lattices from memory and
+// from files give the same plan, checks and messages are the CLI's, failures are statuses, and a
+// mission from memory flies. (The CLI's own behaviour: tests/apps/cli_errors_test.cpp; the
+// Python module's round trips: python/tests.)
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <string>
+
+#include "canopy/core/error.hpp"
+#include "canopy/experiments/runs.hpp"
+#include "canopy/lattice/builder.hpp"
+#include "canopy/lattice/config.hpp"
+#include "canopy/lattice/io.hpp"
+#include "common/test_helpers.hpp"
+
+namespace canopy {
+namespace {
+
+namespace fs = std::filesystem;
+using test::v2;
+
+std::shared_ptr<const Lattice> small_lattice() {
+  static const auto lat = std::make_shared<const Lattice>(
+      build_lattice(parse_build_config(test::small_lattice_yaml(300, {4, 8, 16}), "small.yaml")));
+  return lat;
+}
+
+/// 12 m x 12 m at 0.2 m with the block [5.6, 6.4]^2, start (2, 2), goal (10, 10).
+std::shared_ptr<const MapData> block_map() {
+  auto md = std::make_shared<MapData>();
+  md->grid = OccupancyGrid(2, v2(0, 0), 0.2, {60, 60, 1});
+  for (int j = 28; j < 32; ++j)
+    for (int i = 28; i < 32; ++i) md->grid.set({i, j, 0}, Cell::occupied);
+  md->start = v2(2, 2);
+  md->goal = v2(10, 10);
+  return md;
+}
+
+PlanJob memory_job() {
+  PlanJob job;
+  job.map = block_map();
+  job.lattice = small_lattice();
+  job.budget_ms = 60000;
+  return job;
+}
+
+std::string message_of(const PlanJob& job) {
+  LatticeProvider lattices(fs::temp_directory_path().string());
+  try {
+    run_plan(job, lattices);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(RunPlan, FilesAndMemoryGiveTheSamePlan) {
+  const fs::path dir = fs::temp_directory_path() / ("canopy_runs_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  write_lattice(*small_lattice(), (dir / "small.lattice").string());
+  const auto md = block_map();
+  write_mpl_yaml(md->grid, (dir / "map.yaml").string(), md->start, md->goal);
+
+  LatticeProvider lattices((dir / "cache").string());
+  const PlanOutput a = run_plan(memory_job(), lattices);
+  PlanJob files;
+  files.map_path = (dir / "map.yaml").string();
+  files.lattice_path = (dir / "small.lattice").string();
+  files.budget_ms = 60000;
+  const PlanOutput b = run_plan(files, lattices);
+  fs::remove_all(dir);
+
+  ASSERT_TRUE(a.result.solved()) << a.result.message;
+  EXPECT_EQ(a.result.cost, b.result.cost);
+  EXPECT_EQ(a.result.stats.expansions, b.result.stats.expansions);
+  EXPECT_EQ(a.vertices, small_lattice()->default_member());
+  EXPECT_EQ(a.document["status"], "solved");
+  EXPECT_TRUE(a.document["map"].is_null());
+  EXPECT_EQ(b.document["map"], files.map_path);
+  EXPECT_EQ(b.document["options"]["vertices"], a.vertices);
+  EXPECT_EQ(a.unknown, UnknownPolicy::occupied);
+  ASSERT_TRUE(a.map && a.planning_map);
+  EXPECT_GT(a.planning_map->occupied_fraction(), a.map->occupied_fraction());  // inflated
+}
+
+TEST(RunPlan, FailuresAreStatuses) {
+  LatticeProvider lattices(fs::temp_directory_path().string());
+  PlanJob job = memory_job();
+  job.work_budget = 1;
+  EXPECT_EQ(run_plan(job, lattices).result.status, PlanStatus::budget_exhausted);
+  job = memory_job();
+  job.start = std::vector<double>{6, 6};
+  EXPECT_EQ(run_plan(job, lattices).result.status, PlanStatus::invalid_start);
+  job = memory_job();
+  job.planner = PlannerKind::input_sampling;
+  const PlanOutput baseline = run_plan(job, lattices);
+  EXPECT_TRUE(baseline.result.solved()) << baseline.result.message;
+  ASSERT_TRUE(baseline.baseline.has_value());
+  EXPECT_EQ(baseline.inputs, 9u);
+  EXPECT_EQ(baseline.vertices, 0u);
+}
+
+TEST(RunPlan, MessagesAreTheCommands) {
+  PlanJob job = memory_job();
+  job.goal_tolerance = 0;
+  EXPECT_EQ(message_of(job), "--goal-tol must be positive, got 0");
+  job = memory_job();
+  job.vertices = 4;
+  job.dispersion = 10;
+  EXPECT_EQ(message_of(job), "give --vertices or --dispersion, not both");
+  job = memory_job();
+  job.lattice = nullptr;
+  EXPECT_EQ(message_of(job), "--planner lattice needs --lattice FILE");
+  job.planner = PlannerKind::input_sampling;
+  EXPECT_EQ(message_of(job), "--planner input-sampling needs --lattice FILE (for limits and rho) or --vmax and --amax");
+  job = memory_job();
+  job.planner = PlannerKind::adaptive;
+  EXPECT_EQ(message_of(job), "--planner must be lattice or input-sampling, got 'adaptive'");
+  job = memory_job();
+  job.start = std::vector<double>{1, 2, 3};
+  EXPECT_EQ(message_of(job), "--start: expected 2 numbers (position), 4 (with velocity) or 6 (with acceleration), got 3");
+  job = memory_job();
+  job.goal = std::vector<double>{1, kInf};
+  EXPECT_EQ(message_of(job), "--goal: 'inf' is not finite");
+  job = memory_job();
+  job.dispersion = 1e-9;
+  EXPECT_EQ(message_of(job), "no member of the lattice has dispersion <= 1e-09");
+  job = memory_job();
+  job.lattice_path = "/no/such/file.lattice";
+  job.lattice = nullptr;
+  EXPECT_EQ(message_of(job), "/no/such/file.lattice: cannot open file");
+  EXPECT_THROW(parse_unknown_policy("maybe"), InvalidArgument);
+  EXPECT_EQ(parse_plan_planner("input-sampling"), PlannerKind::input_sampling);
+}
+
+TEST(RunPlan, AutoTreatsUnknownAsFreeOnlyWithoutFreeCells) {
+  OccupancyGrid g(2, v2(0, 0), 1.0, {4, 4, 1}, Cell::unknown);
+  EXPECT_TRUE(apply_unknown_policy(g, UnknownPolicy::automatic, "m.yaml").has_value());
+  EXPECT_FALSE(g.policy().unknown_is_occupied);
+  g.set({0, 0, 0}, Cell::free);
+  EXPECT_FALSE(apply_unknown_policy(g, UnknownPolicy::automatic, "m.yaml").has_value());
+  EXPECT_TRUE(g.policy().unknown_is_occupied);
+}
+
+TEST(RunFly, AMissionFromMemoryFlies) {
+  FlyJob job;
+  World w;
+  w.lower = v2(0, 0);
+  w.upper = v2(20, 10);
+  w.start = v2(2, 5);
+  w.goal = v2(18, 5);
+  job.world = w;
+  MissionFile mission;
+  mission.planner.kind = PlannerKind::lattice;
+  mission.planner.lattices = {CANOPY_SOURCE_DIR "/data/lattices/test2d.yaml"};  // a build config: built once, cached
+  mission.planner.vertices = 32;
+  mission.sim.max_time = 60;
+  job.mission = mission;
+  job.budget_ms = 200;
+  LatticeProvider lattices(CANOPY_BINARY_DIR "/lattice-cache");
+  const FlyOutput f = run_fly(job, lattices);
+  EXPECT_EQ(f.result.outcome, MissionOutcome::success) << f.result.message;
+  EXPECT_EQ(f.mission.sim.mission.budget_ms, 200);
+  EXPECT_GE(f.mission.sim.mission.replan_period, 0.2);
+  const auto s = f.summary();
+  EXPECT_EQ(s["world"], "the world");
+  EXPECT_EQ(s["budget_ms"], 200);
+  EXPECT_EQ(s["outcome"], "success");
+
+  FlyJob bad;
+  bad.world = w;
+  bad.world->start.reset();
+  bad.mission = mission;
+  EXPECT_THROW(run_fly(bad, lattices), FormatError);
+  bad.budget_ms = -1;
+  EXPECT_THROW(run_fly(bad, lattices), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace canopy
