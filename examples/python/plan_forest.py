@@ -5,7 +5,9 @@
 
 The forest is made here with numpy — trunks as discs rasterised into a bool occupancy array
 indexed [j, i] (y, then x: C order is x fastest, canopy's layout) — and handed to canopy as a
-Map. The lattice is a build config (built once, then cached) or a lattice file.
+Map. The lattice is a build config (built once, then cached) or a lattice file; the default,
+the small test family, stops at most of its vertices — `--lattice data/lattices/trees2d.yaml`
+(the dense-clutter family, about 10 s to build once) flies through.
 """
 import argparse
 
@@ -57,7 +59,7 @@ def main():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(10, 10 * args.height / args.width + 1))
+    fig, ax = plt.subplots(figsize=(11, 9 * args.height / args.width + 1))
     # occupancy()[j, i]: rows are y, so origin="lower" puts y up
     ax.imshow(world.occupancy() == 100, origin="lower", cmap="Greys", alpha=0.35,
               extent=(0, args.width, 0, args.height))
