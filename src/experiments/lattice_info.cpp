@@ -54,6 +54,7 @@ json lattice_info_json(const Lattice& lat) {
               {"unsearchable_reason", lat.unsearchable_reason},
               {"origin", lat.origin},
               {"num_seeds", lat.num_seeds},
+              {"reduction_delta", lat.redundant.empty() ? json(nullptr) : json(lat.reduction_delta)},
               {"seeds", json::parse(lat.seeds.to_json())},
               {"params", params_json(lat.params)}};
 }

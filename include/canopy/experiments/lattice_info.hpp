@@ -9,8 +9,9 @@ namespace canopy {
 
 /// {vertices, dispersion, dispersion_list, family: [{vertices, dispersion, edges, mean_degree}],
 /// default_member, edges, polynomials, searchable, unsearchable_reason, origin, num_seeds,
-/// seeds, params: {dim, order, vmax, amax, jmax, rho, max_duration, pmax, tiled, dispersion,
-/// samples, seed, edge_factor, software_version}}; infinite values are null.
+/// reduction_delta (null without control-set reduction), seeds, params: {dim, order, vmax,
+/// amax, jmax, rho, max_duration, pmax, tiled, dispersion, samples, seed, edge_factor,
+/// software_version}}; infinite values are null.
 nlohmann::json lattice_info_json(const Lattice& lattice);
 
 }  // namespace canopy
