@@ -19,6 +19,17 @@ option(CANOPY_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang; 
 option(CANOPY_BUILD_HEAVY_TESTS "Build the heavy (*_heavy_test.cpp) tests and the install test" ON)
 option(CANOPY_PCH "Precompiled headers for the heavy third-party headers (tests, the canopy command)" ON)
 option(CANOPY_BUILD_ROS "Build the ROS 1 node (ros/) when Debian's roscpp and message headers are found" ON)
+# The Python module needs an interpreter that loads it: not the sanitizer builds (an ASan
+# extension loads only into an ASan-preloaded python), so it is off there by default.
+if(CANOPY_SANITIZE OR CANOPY_BUILD_FUZZERS)
+  set(canopy_python_default OFF)
+else()
+  set(canopy_python_default ON)
+endif()
+option(CANOPY_BUILD_PYTHON "Build the Python module (python/) when pybind11 and Python's headers are found" ${canopy_python_default})
+option(CANOPY_BUILD_EXAMPLES "Build the example programs (examples/) and run them as tests" ON)
+set(CANOPY_PYTHON_EXECUTABLE "/usr/bin/python3" CACHE FILEPATH
+    "The interpreter the Python module is built for, tested with and installed for (Debian's, which has numpy)")
 
 include(GNUInstallDirs)
 include(cmake/CanopyModules.cmake)
@@ -63,6 +74,28 @@ endif()
 
 if(CANOPY_BUILD_ROS)
   add_subdirectory(ros)
+endif()
+
+if(CANOPY_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+
+if(CANOPY_BUILD_PYTHON)
+  # Pin the interpreter (a python3 earlier on PATH, e.g. pyenv's, may lack numpy or differ in version).
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS "${CANOPY_PYTHON_EXECUTABLE}")
+    set(Python_EXECUTABLE "${CANOPY_PYTHON_EXECUTABLE}")
+  endif()
+  find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
+  if(Python_FOUND)
+    set(PYBIND11_FINDPYTHON ON)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+  if(Python_FOUND AND pybind11_FOUND)
+    message(STATUS "Python module: built for ${Python_EXECUTABLE} (Python ${Python_VERSION}, pybind11 ${pybind11_VERSION})")
+    add_subdirectory(python)
+  else()
+    message(STATUS "Python module skipped: needs pybind11-dev and python3-dev (scripts/setup.sh installs them)")
+  endif()
 endif()
 
 if(CANOPY_BUILD_BENCH)

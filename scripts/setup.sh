@@ -10,6 +10,7 @@ packages=(
   libpng-dev libbz2-dev liblz4-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   python3 python3-matplotlib python3-numpy
+  python3-dev python3-pytest pybind11-dev
   clang libclang-rt-14-dev
   # the ROS 1 node (ros/): roscpp and the message headers; roscore, roslaunch and rosbag for its
   # test and for replaying bags
