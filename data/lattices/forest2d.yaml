@@ -1,6 +1,6 @@
 # default 2D forest lattice: q = 3, pmax 4 m, vmax 5 m/s, amax 3 m/s^2, rho 10, tiled, both_ways
 # canopy lattice build data/lattices/forest2d.yaml -o forest2d.lattice   (docs/formats.md, "Lattice build config (YAML)")
-description: "default 2D forest lattice: q = 3, pmax 4 m, vmax 5 m/s, amax 3 m/s^2, rho 10, tiled, both_ways"
+description: "default 2D forest lattice: q = 3, pmax 4 m, vmax 5 m/s, amax 3 m/s^2, rho 10, tiled, both_ways, cruise seeds, reduced control set"
 dim: 2
 order: 3
 vmax: 5
@@ -14,4 +14,11 @@ samples: 8000
 seed: 1
 edge_factor: 2
 max_vertices: 400
-family: [25, 50, 100, 200, 400]
+family: [50, 100, 200, 400]
+# Seed states (docs/formats.md "seeds"): zero-acceleration cruise states at three speeds along 16
+# headings, so plans can fly straight at cruise speed and slow down; the greedy fill continues
+# from them. Control-set reduction: an edge two kept edges replace within 1.6x of its cost is
+# dropped (mean out-degree of the 400-vertex member about 1150 -> 230 for forest2d).
+seeds:
+  cruise: {speeds: [2, 3.5, .inf], headings: 16}
+control_set_delta: 0.6

@@ -3,7 +3,7 @@
 # (trees_dispersion_0.6.yaml at robot radius 0.3): the fast forest2d family (vmax 5, 8 m tiles)
 # cannot thread them (docs/results.md, "Plans on the authors' maps").
 # canopy lattice build data/lattices/trees2d.yaml -o trees2d.lattice   (docs/formats.md, "Lattice build config (YAML)")
-description: "dense-clutter 2D lattice: q = 3, vmax 2 m/s, amax 1.2 m/s^2, pmax 2 m, rho 10"
+description: "dense-clutter 2D lattice: q = 3, vmax 2 m/s, amax 1.2 m/s^2, pmax 2 m (4 m tiles), rho 10, cruise seeds, reduced control set"
 dim: 2
 order: 3
 vmax: 2
@@ -17,4 +17,11 @@ samples: 8000
 seed: 1
 edge_factor: 2
 max_vertices: 400
-family: [100, 200, 400]
+family: [50, 100, 200, 400]
+# Seed states (docs/formats.md "seeds"): zero-acceleration cruise states at three speeds along 16
+# headings, so plans can fly straight at cruise speed and slow down; the greedy fill continues
+# from them. Control-set reduction: an edge two kept edges replace within 1.6x of its cost is
+# dropped (mean out-degree of the 400-vertex member about 1150 -> 230 for forest2d).
+seeds:
+  cruise: {speeds: [0.8, 1.4, .inf], headings: 16}
+control_set_delta: 0.6

@@ -2,7 +2,7 @@
 description: "adaptive dispersion through a sparse-to-dense forest, deterministic work timing"
 planner: adaptive
 # Families (fastest first after sorting by vmax); YAML build configs are built once and cached.
-lattices: [../lattices/forest2d.yaml, ../lattices/forest2d_v3.yaml, ../lattices/forest2d_v2.yaml]
+lattices: [../lattices/forest2d.yaml, ../lattices/forest2d_v3.yaml, ../lattices/trees2d.yaml]
 replan_period: 0.25      # s; the plan computed in one period starts at its end
 budget_ms: 100           # per replan at the fastest speed (scaled by vmax_fast / vmax for slower families)
 timing: work             # planning time = collision checks x ms_per_check (bit-reproducible)
@@ -11,8 +11,36 @@ robot_radius: 0.25
 window_size: [20, 20]
 local_goal_margin: 1.5
 local_goal_tolerance: 1.0
+# Local objective (docs/architecture.md, "Local objective"): a target state at the local goal,
+# cruising along the global path, reached by final-segment shots within shot_radius; the goal
+# ball is a fallback at unfinished_penalty seconds of cost. At the mission goal the robot
+# passes through (stop_at_goal: false) at a speed it can brake from in known-free space.
+objective: target
+cruise_fraction: 1.0
+braking_target: true
+shot_radius: 10
+unfinished_penalty: 1.0
+stop_at_goal: false
+# No progress along the global path for progress_window s (less than progress_min m): the
+# adaptive planner moves to a slower family.
+progress_window: 2.0
+progress_min: 1.0
 goal_tolerance: 1.0
-global: {resolution: 0.25, algorithm: jps, replan_period: 1.0}
+# Local objective (docs/architecture.md, "Local objective"): a target state at the local goal,
+# cruising along the global path, reached by final-segment shots within shot_radius; the goal
+# ball is a fallback at unfinished_penalty seconds of cost. At the mission goal the robot
+# passes through (stop_at_goal: false) at a speed it can brake from in known-free space.
+objective: target
+cruise_fraction: 1.0
+braking_target: true
+shot_radius: 10
+unfinished_penalty: 1.0
+stop_at_goal: false
+# No progress along the global path for progress_window s (less than progress_min m): the
+# adaptive planner moves to a slower family.
+progress_window: 2.0
+progress_min: 1.0
+global: {resolution: 0.25, algorithm: jps, replan_period: 1.0, switch_margin: 1.0}
 sensor: {range: 10}
 map_resolution: 0.1
 max_time: 120
