@@ -18,10 +18,10 @@ seed: 1
 edge_factor: 2
 max_vertices: 400
 family: [50, 100, 200, 400]
-# Seed states (docs/formats.md "seeds"): zero-acceleration cruise states at three speeds along 16
-# headings, so plans can fly straight at cruise speed and slow down; the greedy fill continues
-# from them. Control-set reduction: an edge two kept edges replace within 1.6x of its cost is
+# Seed states (docs/formats.md "seeds"): zero-acceleration cruise states at two speeds and at 0.98
+# of the box edge along 16 headings, so plans can fly straight at cruise speed and slow down; the
+# greedy fill continues from them. Control-set reduction: an edge two kept edges replace within 1.6x of its cost is
 # dropped (mean out-degree of the 400-vertex member about 1150 -> 230 for forest2d).
 seeds:
-  cruise: {speeds: [0.8, 1.4, .inf], headings: 16}
+  cruise: {speeds: [0.8, 1.4], fractions: [0.98], headings: 16}
 control_set_delta: 0.6

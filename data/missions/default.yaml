@@ -11,27 +11,13 @@ robot_radius: 0.25
 window_size: [20, 20]
 local_goal_margin: 1.5
 local_goal_tolerance: 1.0
-# Local objective (docs/architecture.md, "Local objective"): a target state at the local goal,
-# cruising along the global path, reached by final-segment shots within shot_radius; the goal
-# ball is a fallback at unfinished_penalty seconds of cost. At the mission goal the robot
-# passes through (stop_at_goal: false) at a speed it can brake from in known-free space.
-objective: target
-cruise_fraction: 1.0
-braking_target: true
-shot_radius: 10
-unfinished_penalty: 1.0
-stop_at_goal: false
-# No progress along the global path for progress_window s (less than progress_min m): the
-# adaptive planner moves to a slower family.
-progress_window: 2.0
-progress_min: 1.0
 goal_tolerance: 1.0
 # Local objective (docs/architecture.md, "Local objective"): a target state at the local goal,
 # cruising along the global path, reached by final-segment shots within shot_radius; the goal
 # ball is a fallback at unfinished_penalty seconds of cost. At the mission goal the robot
 # passes through (stop_at_goal: false) at a speed it can brake from in known-free space.
 objective: target
-cruise_fraction: 1.0
+cruise_fraction: 0.98     # just below the box edge: a target exactly at vmax is reachable only by primitives that never exceed it
 braking_target: true
 shot_radius: 10
 unfinished_penalty: 1.0

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <fstream>
 #include <set>
+#include <tuple>
 #include <sstream>
 #include <yaml-cpp/yaml.h>
 
@@ -106,13 +107,18 @@ void check_seed_keys(const YAML::Node& n, const std::string& source, const std::
 
 HeadingSet parse_heading_set(const YAML::Node& n, const std::string& source, const std::string& where, bool braking) {
   check_seed_keys(n, source, where,
-                  braking ? std::set<std::string>{"speeds", "headings", "deceleration"}
-                          : std::set<std::string>{"speeds", "headings"});
+                  braking ? std::set<std::string>{"speeds", "fractions", "headings", "deceleration"}
+                          : std::set<std::string>{"speeds", "fractions", "headings"});
   HeadingSet h;
-  const YAML::Node sp = n["speeds"];
-  if (!sp || !sp.IsSequence() || sp.size() == 0) throw FormatError(source, where + ".speeds", "must be a non-empty list");
-  for (std::size_t i = 0; i < sp.size(); ++i)
-    h.speeds.push_back(seed_number(sp[i], source, fmt::format("{}.speeds[{}]", where, i), true));
+  const YAML::Node sp = n["speeds"], fr = n["fractions"];
+  if (!sp && !fr) throw FormatError(source, where + ".speeds", "missing: give speeds, fractions or both");
+  for (const auto& [node, key, list] : {std::tuple{sp, "speeds", &h.speeds}, std::tuple{fr, "fractions", &h.fractions}}) {
+    if (!node) continue;
+    if (!node.IsSequence() || node.size() == 0)
+      throw FormatError(source, fmt::format("{}.{}", where, key), "must be a non-empty list");
+    for (std::size_t i = 0; i < node.size(); ++i)
+      list->push_back(seed_number(node[i], source, fmt::format("{}.{}[{}]", where, key, i), true));
+  }
   const YAML::Node hd = n["headings"];
   if (!hd) throw FormatError(source, where + ".headings", "missing (required)");
   const double hv = seed_number(hd, source, where + ".headings", false);

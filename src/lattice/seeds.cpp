@@ -14,8 +14,12 @@ namespace {
 using nlohmann::json;
 
 void validate_set(const HeadingSet& h, const char* name, int dim, bool braking) {
-  if (h.speeds.empty() && h.headings == 0) return;
-  if (h.speeds.empty()) throw InvalidArgument(fmt::format("seeds.{}.speeds: must list at least one speed", name));
+  if (h.speeds.empty() && h.fractions.empty() && h.headings == 0) return;
+  if (h.speeds.empty() && h.fractions.empty())
+    throw InvalidArgument(fmt::format("seeds.{}.speeds: must list at least one speed (or fraction)", name));
+  for (std::size_t i = 0; i < h.fractions.size(); ++i)
+    if (!(h.fractions[i] > 0 && h.fractions[i] <= 1))
+      throw InvalidArgument(fmt::format("seeds.{}.fractions[{}]: must be in (0, 1], got {}", name, i, h.fractions[i]));
   for (std::size_t i = 0; i < h.speeds.size(); ++i)
     if (!(h.speeds[i] > 0))
       throw InvalidArgument(fmt::format("seeds.{}.speeds[{}]: must be positive (or .inf), got {}", name, i, h.speeds[i]));
@@ -42,6 +46,7 @@ json set_json(const HeadingSet& h, bool braking) {
   json sp = json::array();
   for (double s : h.speeds) sp.push_back(std::isfinite(s) ? json(s) : json("inf"));
   j["speeds"] = sp;
+  if (!h.fractions.empty()) j["fractions"] = h.fractions;
   j["headings"] = h.headings;
   if (braking) j["deceleration"] = h.deceleration;
   return j;
@@ -51,6 +56,8 @@ HeadingSet set_from_json(const json& j, bool braking) {
   HeadingSet h;
   if (!j.is_object()) throw InvalidArgument("seed set is not an object");
   for (const auto& s : j.at("speeds")) h.speeds.push_back(s.is_string() ? kInf : s.get<double>());
+  if (j.contains("fractions"))
+    for (const auto& f : j.at("fractions")) h.fractions.push_back(f.get<double>());
   h.headings = j.at("headings").get<int>();
   if (braking) h.deceleration = j.at("deceleration").get<double>();
   return h;
@@ -114,10 +121,13 @@ std::vector<State> seed_states(const SeedSpec& spec, const Dynamics& dyn) {
   auto add_set = [&](const HeadingSet& h, bool braking) {
     if (h.empty()) return;
     const auto dirs = heading_directions(d, h.headings);
-    for (double speed : h.speeds)
+    std::vector<std::pair<double, bool>> levels;  // (speed or fraction, is fraction)
+    for (double speed : h.speeds) levels.emplace_back(speed, false);
+    for (double f : h.fractions) levels.emplace_back(f, true);
+    for (const auto& [level, is_fraction] : levels)
       for (const VecX& u : dirs) {
         State s(d, dyn.order);
-        const double v = clip_to_box(speed, u, dyn.limits.vmax);
+        const double v = is_fraction ? level * clip_to_box(kInf, u, dyn.limits.vmax) : clip_to_box(level, u, dyn.limits.vmax);
         for (int i = 0; i < d; ++i) s(1, i) = v * u[i];
         if (braking && dyn.order == 3) {
           const double a = clip_to_box(h.deceleration, u, dyn.limits.amax);

@@ -21,6 +21,7 @@ struct Reader {
 
   void check_keys(const YAML::Node& n, const std::string& where, const std::set<std::string>& allowed) const {
     if (!n.IsMap()) throw FormatError(file, where.empty() ? "<root>" : where, "expected a mapping");
+    std::set<std::string> seen;
     for (const auto& kv : n) {
       // A key that is itself a mapping or a list (`{a: 1}: 2`) is no field name; as<string>()
       // would throw a YAML exception past the reader (found by mission_file_fuzz).
@@ -28,6 +29,7 @@ struct Reader {
         throw FormatError(file, where.empty() ? "<root>" : where, "keys must be plain names");
       const auto key = kv.first.as<std::string>();
       if (!allowed.count(key)) throw FormatError(file, where.empty() ? key : where + "." + key, "unknown key");
+      if (!seen.insert(key).second) throw FormatError(file, where.empty() ? key : where + "." + key, "given twice");
     }
   }
   double number(const YAML::Node& n, const std::string& field, double lo, bool lo_open = true) const {

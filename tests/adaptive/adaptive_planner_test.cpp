@@ -72,7 +72,14 @@ TEST(AdaptivePlanner, SortsMembersAndStartsInTheMiddle) {
   AdaptivePlanner p(std::move(fams), o);
   EXPECT_EQ(p.level(), 1);
   EXPECT_DOUBLE_EQ(p.dispersion(), 9.0);
-  for (int i = 0; i < 3; ++i) EXPECT_TRUE(p.plan(request(1000)).solved() || true);
+  // The fake member reports `solved` with 10 checks: the planner passes its result through.
+  for (int i = 0; i < 3; ++i) {
+    const PlanResult r = p.plan(request(1000));
+    EXPECT_EQ(r.status, PlanStatus::solved);
+    EXPECT_EQ(r.stats.collision_checks, 10u);
+    EXPECT_DOUBLE_EQ(p.last_outcome().time_ms, 0.1);   // 10 checks x 0.01 ms
+    EXPECT_DOUBLE_EQ(p.last_outcome().budget_ms, 10.0);  // 1000 checks x 0.01 ms
+  }
   EXPECT_EQ(f.members[1]->queries, 3);
   // 10 checks x 0.01 ms = 0.1 ms of a 10 ms budget: easy three times -> denser member.
   EXPECT_EQ(p.last_decision().trigger, AdaptiveTrigger::easy);

@@ -404,22 +404,36 @@ TEST(Bvp, BadInputIsInvalid) {
 }
 
 TEST(Bvp, FeasibilityIsNotMonotoneInDuration) {
-  // Find (seeded) a pair whose feasible durations are not one interval, and check that the
-  // solver still returns the cheapest feasible duration (the grid test checks it generally).
+  // Find (seeded) pairs whose feasible durations form at least two separate intervals (two
+  // feasible runs on a fine grid of T, with an infeasible T between them), and check that the
+  // solver returns a feasible duration no dearer than every feasible grid duration — so it
+  // does not stop at the first feasible interval.
   const Dynamics dyn = make_dyn(2, 3, 5, 3);
   const BvpSolver solver(dyn, BvpOptions{10, 10});
   std::mt19937_64 rng(21);
   int found = 0;
   for (int i = 0; i < 3000 && found < 5; ++i) {
     const State a = random_state(rng, 2, 3, 2, 5, 3), b = random_state(rng, 2, 3, 2, 5, 3);
-    int switches = 0;
+    int runs = 0;
     bool prev = false;
-    for (int g = 1; g <= 500; ++g) {
-      const bool f = solver.feasible(a, b, 10.0 * g / 500);
-      if (g > 1 && f != prev) ++switches;
+    for (int g = 1; g <= 400; ++g) {
+      const bool f = solver.feasible(a, b, 10.0 * g / 400);
+      if (f && !prev) ++runs;
       prev = f;
     }
-    if (switches >= 2) ++found;
+    if (runs < 2) continue;
+    double grid_best = kInf;
+    for (int g = 1; g <= 4000; ++g) {
+      const double T = 10.0 * g / 4000;
+      if (solver.feasible(a, b, T)) grid_best = std::min(grid_best, 10.0 * T + solver.effort(a, b, T));
+    }
+    ++found;
+    SCOPED_TRACE(a.to_string() + " -> " + b.to_string());
+    const BvpResult r = solver.solve(a, b);
+    ASSERT_TRUE(r.ok());
+    EXPECT_TRUE(solver.feasible(a, b, r.duration * (1 + 1e-9)) || solver.feasible(a, b, r.duration));
+    EXPECT_LE(r.cost, grid_best * (1 + 1e-9) + 1e-9);
+    EXPECT_NEAR(r.cost, 10.0 * r.duration + solver.effort(a, b, r.duration), 1e-6 * r.cost);
   }
-  EXPECT_GE(found, 1) << "no pair with a non-interval feasible set in 3000 seeded pairs";
+  EXPECT_GE(found, 1) << "no pair with a feasible set of two or more intervals in 3000 seeded pairs";
 }

@@ -60,6 +60,21 @@ TEST(SeedStates, CruiseIsClippedToTheBoxAndHasNoAcceleration) {
   EXPECT_NEAR(states[9](1, 1), 3.0, 1e-12);
 }
 
+TEST(SeedStates, FractionsAreOfTheBoxEdgeAlongEachHeading) {
+  SeedSpec s;
+  s.cruise.fractions = {0.98};
+  s.cruise.headings = 8;
+  const auto states = seed_states(s, dyn2(3));
+  ASSERT_EQ(states.size(), 8u);
+  EXPECT_NEAR(states[0](1, 0), 0.98 * 3, 1e-12);  // +x
+  EXPECT_NEAR(states[1](1, 0), 0.98 * 3, 1e-12);  // the diagonal: both axes at 0.98 vmax
+  EXPECT_NEAR(states[1](1, 1), 0.98 * 3, 1e-12);
+  s.cruise.fractions = {1.5};
+  EXPECT_THROW(s.validate(dyn2()), InvalidArgument);
+  s.cruise.fractions = {0};
+  EXPECT_THROW(s.validate(dyn2()), InvalidArgument);
+}
+
 TEST(SeedStates, BrakingDeceleratesAlongTheHeadingAndDuplicatesAreDropped) {
   SeedSpec s;
   s.braking.speeds = {1, 1};  // the same speed twice: kept once
@@ -96,6 +111,7 @@ TEST(SeedStates, RejectsBadSpecs) {
 TEST(SeedStates, JsonRoundTrip) {
   SeedSpec s;
   s.cruise.speeds = {1.5, kInf};
+  s.cruise.fractions = {0.5, 0.98};
   s.cruise.headings = 16;
   s.braking.speeds = {2};
   s.braking.headings = 8;
@@ -179,6 +195,8 @@ TEST(SeededBuild, ConfigKeysAndErrors) {
   };
   expect_error("seeds:\n  cruise: {speeds: [1], headings: 4, colour: red}\n", "seeds.cruise.colour");
   expect_error("seeds:\n  cruise: {speeds: [], headings: 4}\n", "seeds.cruise.speeds");
+  expect_error("seeds:\n  cruise: {headings: 4}\n", "seeds.cruise.speeds");
+  expect_error("seeds:\n  cruise: {fractions: [1.2], headings: 4}\n", "seeds");
   expect_error("seeds:\n  cruise: {speeds: [1], headings: 4.5}\n", "seeds.cruise.headings");
   expect_error("seeds:\n  braking: {speeds: [1], headings: 4}\n", "seeds.braking.deceleration");
   expect_error("seeds:\n  states: [[0, 0, 9, 0, 0, 0]]\n", "seeds");

@@ -230,7 +230,24 @@ TEST(LatticePlanner, BudgetsAndCancellationStopTheSearch) {
   b.budget = Budget::point_queries(50);
   PlanResult res = planner.plan(b);
   EXPECT_EQ(res.status, PlanStatus::budget_exhausted);
-  EXPECT_LE(res.stats.collision_checks, 50u + 1000u);  // stops at the first check past the budget (one edge)
+  // It stops at the first edge check that takes the work past the budget: at most one edge's
+  // samples beyond it (the request's two point checks of start and goal count too).
+  std::uint64_t one_edge = 0;
+  {
+    const CollisionChecker checker;
+    const LatticeGraph& g = planner.graph();
+    for (std::size_t e = 0; e < g.num_edges(); ++e)
+      one_edge = std::max(one_edge, checker.samples(map, g.segment(e), speed_bound(g.segment(e)) * (1 + 1e-6) + 1e-9));
+  }
+  ASSERT_GT(one_edge, 0u);
+  EXPECT_GT(res.stats.collision_checks, 50u);
+  EXPECT_LE(res.stats.collision_checks, 50u + one_edge);
+  // A budget just large enough for the solved query's work solves it the same way.
+  const PlanResult full = planner.plan(r);
+  b.budget = Budget::point_queries(full.stats.collision_checks);
+  const PlanResult exact = planner.plan(b);
+  EXPECT_EQ(exact.status, PlanStatus::solved);
+  EXPECT_DOUBLE_EQ(exact.cost, full.cost);
   b = r;
   b.budget.expansions = 3;
   res = planner.plan(b);

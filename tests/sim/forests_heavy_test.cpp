@@ -8,6 +8,7 @@
 #include "canopy/map/generators.hpp"
 #include "canopy/experiments/lattice_provider.hpp"
 #include "canopy/sim/simulator.hpp"
+#include "common/flight_checks.hpp"
 
 namespace canopy {
 namespace {
@@ -41,7 +42,11 @@ TEST(ForestMissions, FiftySeededForestsNeverCollide) {
     AdaptivePlanner planner = AdaptivePlanner::from_lattices({{"test2d", &lat}}, ao);
     const SimResult r = simulate(w, planner, cfg);
     EXPECT_NE(r.outcome, MissionOutcome::collision) << "seed " << seed << ": " << r.message;
-    EXPECT_GE(r.min_clearance, 0.0) << "seed " << seed;
+    // Independent of the simulator's own grading: every flown sample against the exact trunks.
+    const test::FlightCheck check = test::check_flight(w, r, cfg.mission.robot_radius, lat.params.dynamics.limits);
+    EXPECT_GE(check.min_sample_clearance, 0.0) << "seed " << seed;
+    EXPECT_LE(check.worst_speed_excess, 1e-6) << "seed " << seed;
+    EXPECT_LE(r.min_clearance, check.min_sample_clearance + 1e-9) << "seed " << seed;
     success += r.outcome == MissionOutcome::success;
     std::printf("seed %2d: %-9s %6.2f s, %5.1f m, min clearance %.3f m, %llu fallbacks\n", seed, to_string(r.outcome),
                 r.mission_time, r.path_length, r.min_clearance, static_cast<unsigned long long>(r.fallbacks));

@@ -51,6 +51,7 @@ void expect_rejected(const std::string& yaml, const std::string& field) {
 }
 
 TEST(MissionFile, RejectsBadInput) {
+  expect_rejected("budget_ms: 50\nbudget_ms: 60\n", "budget_ms");
   expect_rejected("planner: rrt\n", "planner");
   expect_rejected("budget_ms: -1\n", "budget_ms");
   expect_rejected("budget_ms: 500\n", "budget_ms");  // above the 0.25 s replan period

@@ -9,6 +9,7 @@
 #include "canopy/map/generators.hpp"
 #include "canopy/search/lattice_planner.hpp"
 #include "canopy/experiments/lattice_provider.hpp"
+#include "common/flight_checks.hpp"
 #include "canopy/sim/simulator.hpp"
 
 namespace canopy {
@@ -73,7 +74,6 @@ TEST(Simulator, EmptyWorldReachesTheGoal) {
   EXPECT_LE(r.max_speed, std::sqrt(2.0) * 3.0 + 1e-6);
   EXPECT_GT(r.mean_speed, 0.5);
   EXPECT_FALSE(r.log.empty());
-  EXPECT_GE(r.min_clearance, 0.0);
 }
 
 TEST(Simulator, AdaptivePlannerFliesAForestDeterministically) {
@@ -93,7 +93,17 @@ TEST(Simulator, AdaptivePlannerFliesAForestDeterministically) {
   };
   const SimResult a = run();
   EXPECT_EQ(a.outcome, MissionOutcome::success) << a.message;
-  EXPECT_GE(a.min_clearance, 0.0);
+  // Independent of the simulator's own grading: every flown sample against the exact trunks
+  // (the forest has trees near the path), and the limits of the fastest family.
+  ASSERT_GE(w.trees.size(), 10u);
+  const test::FlightCheck check = test::check_flight(w, a, cfg.mission.robot_radius, test_lattice().params.dynamics.limits);
+  EXPECT_GT(check.samples, 100u);
+  EXPECT_GE(check.min_sample_clearance, 0.0);
+  EXPECT_LT(check.min_sample_clearance, 3.0) << "the path never came near a trunk: the check proves little";
+  EXPECT_LE(check.worst_speed_excess, 1e-6);
+  EXPECT_LE(check.worst_accel_excess, 1e-6);
+  // The simulator checks a superset of these points, so its minimum is no larger.
+  EXPECT_LE(a.min_clearance, check.min_sample_clearance + 1e-9);
   const SimResult b = run();
   EXPECT_EQ(summary_json(a), summary_json(b));  // work timing: bit-reproducible
 }

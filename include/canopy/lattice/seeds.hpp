@@ -7,7 +7,7 @@
 /// stays the exact sup over the dense samples.
 ///
 ///   seeds:
-///     cruise: {speeds: [2, 3.5, .inf], headings: 16}   # zero acceleration, speed along each heading
+///     cruise: {speeds: [2, 3.5], fractions: [0.98], headings: 16}   # zero acceleration, speed along each heading
 ///     braking: {speeds: [2, 4], headings: 8, deceleration: 1.5}
 ///     states: [[0, 0, 1, 0, 0, 0]]                      # user-listed p, v (, a) per axis
 ///
@@ -25,9 +25,13 @@ namespace canopy {
 
 struct HeadingSet {
   std::vector<double> speeds;  ///< [m/s] along each heading; +inf: the box edge
+  /// Speeds as fractions (0, 1] of the box-edge speed along each heading (0.98: just below the
+  /// edge; a state exactly at vmax can only be reached by primitives that stay at vmax, since
+  /// any overshoot breaks the limit, so its edges from slower states are few and expensive).
+  std::vector<double> fractions;
   int headings = 0;
   double deceleration = 0;     ///< braking only [m/s^2]
-  bool empty() const { return speeds.empty() || headings == 0; }
+  bool empty() const { return (speeds.empty() && fractions.empty()) || headings == 0; }
 };
 
 struct SeedSpec {

@@ -60,8 +60,10 @@ struct MissionConfig {
   /// What a local plan is asked to reach (docs/architecture.md, "Local objective").
   LocalObjective objective = LocalObjective::target;
   /// Target objective: the cruise speed at the local goal, as a fraction of the fastest speed
-  /// the planner's per-axis limits allow along the global path there.
-  double cruise_fraction = 1.0;
+  /// the planner's per-axis limits allow along the global path there. Just below 1: a target
+  /// exactly at vmax can only be reached by a primitive that never exceeds it on the way, so the
+  /// BVP from a slower state degenerates (the longest duration, a backward dip).
+  double cruise_fraction = 0.98;
   /// Target objective: cap the cruise speed at the local goal so that braking from it along the
   /// path stays clear of the known obstacles in the window.
   bool braking_target = true;

@@ -1,0 +1,228 @@
+// The replanning loop with scripted planners: the work model turns a query's work into planning
+// time; a plan over its budget or past the period is a timeout and is not used; a search that
+// ran out of budget is a timeout too; without a plan the robot follows the braking trajectory
+// verified at the previous commit and stops inside known-free space; a target plan arrives and
+// rests at the goal; a robot that holds still gets the no-progress event.
+#include <gtest/gtest.h>
+
+#include <functional>
+
+#include "canopy/bvp/bvp.hpp"
+#include "canopy/mission/braking.hpp"
+#include "canopy/mission/mission.hpp"
+#include "canopy/search/collision.hpp"
+#include "common/test_helpers.hpp"
+
+namespace canopy {
+namespace {
+
+using test::v2;
+
+/// A planner that answers every query with a script.
+class ScriptedPlanner final : public Planner {
+ public:
+  using Script = std::function<PlanResult(const PlanRequest&, int query)>;
+  explicit ScriptedPlanner(Script s) : script_(std::move(s)) {
+    dyn_.dim = 2;
+    dyn_.order = 3;
+    dyn_.limits = Limits{3.0, 2.0, kInf};
+  }
+  PlanResult plan(const PlanRequest& r) override {
+    requests.push_back(r);
+    return script_(r, queries++);
+  }
+  std::string name() const override { return "scripted"; }
+  const Dynamics& dynamics() const override { return dyn_; }
+  double rho() const override { return 10; }
+  void on_flight_event(FlightEvent e) override { events.push_back(e); }
+  int queries = 0;
+  std::vector<PlanRequest> requests;
+  std::vector<FlightEvent> events;
+
+ private:
+  Script script_;
+  Dynamics dyn_;
+};
+
+OccupancyGrid known_free(double w = 40, double h = 20) {
+  OccupancyGrid g(2, v2(0, 0), 0.1, {static_cast<int>(w / 0.1), static_cast<int>(h / 0.1), 1}, Cell::free);
+  return g;
+}
+
+MissionConfig config() {
+  MissionConfig c;
+  c.robot_radius = 0.2;
+  c.window_size = v2(20, 20);
+  return c;
+}
+
+/// The exact BVP from the request's start to its target (the request must carry one).
+PlanResult bvp_to_target(const PlanRequest& r, const Dynamics& dyn) {
+  PlanResult res;
+  const BvpSolver solver(dyn, BvpOptions{10, 20});
+  PolySegment seg;
+  const BvpResult b = solver.solve(r.start, *r.goal.exact_final, seg);
+  if (!b.ok()) {
+    res.status = PlanStatus::no_path;
+    return res;
+  }
+  res.status = PlanStatus::solved;
+  res.trajectory.append(seg);
+  res.cost = b.cost;
+  res.stats.collision_checks = 100;
+  return res;
+}
+
+TEST(WorkModel, WeightsEveryTermAndConvertsToMilliseconds) {
+  WorkModel m;
+  m.ms_per_check = 2e-4;
+  m.checks_per_bvp = 70;
+  m.checks_per_generated = 6;
+  m.checks_per_bound = 1;
+  m.checks_per_field_cell = 0.1;
+  PlanStats s;
+  s.collision_checks = 1000;
+  s.online_bvps = 10;
+  s.generated = 100;
+  s.bound_tests = 50;
+  s.field_cells = 200;
+  EXPECT_DOUBLE_EQ(work_units(s, m), 1000 + 700 + 600 + 50 + 20);
+  EXPECT_DOUBLE_EQ(work_ms(s, m), 2370 * 2e-4);
+  const Budget b = Budget::work_ms(10, m);
+  EXPECT_DOUBLE_EQ(b.work_units, 10 / 2e-4);
+  const Budget q = Budget::point_queries(77);
+  EXPECT_DOUBLE_EQ(work_units(s, q.work_model), 1000);
+  EXPECT_DOUBLE_EQ(q.work_units, 77);
+  m.checks_per_bvp = -1;
+  EXPECT_THROW(m.validate(), InvalidArgument);
+}
+
+TEST(ReplanLoop, PlanningTimeIsTheWorkAndLatePlansAreTimeouts) {
+  // Query 0 is over its 100 ms budget (but within the 250 ms period), query 1 past the period,
+  // query 2 ran out of budget, query 3 is fine.
+  const MissionConfig cfg = config();
+  const double per_ms = 1.0 / cfg.work.ms_per_check;  // point queries per millisecond
+  ScriptedPlanner planner([&](const PlanRequest& r, int q) {
+    PlanResult res = bvp_to_target(r, Dynamics{2, 3, Limits{3.0, 2.0, kInf}});
+    if (q == 0) res.stats.collision_checks = static_cast<std::uint64_t>(150 * per_ms);
+    if (q == 1) res.stats.collision_checks = static_cast<std::uint64_t>(300 * per_ms);
+    if (q == 2) {
+      res = PlanResult{};
+      res.status = PlanStatus::budget_exhausted;
+      res.stats.collision_checks = static_cast<std::uint64_t>(100 * per_ms) + 1;
+    }
+    if (q == 3) res.stats.online_bvps = 100;  // 100 x 70 checks + 100 checks
+    return res;
+  });
+  ReplanLoop loop(planner, cfg, v2(2, 10), v2(35, 10));
+  const OccupancyGrid known = known_free();
+  const ReplanRecord r0 = loop.replan(known), r1 = loop.replan(known), r2 = loop.replan(known), r3 = loop.replan(known);
+  EXPECT_DOUBLE_EQ(r0.planning_ms, 150);
+  EXPECT_EQ(r0.event, ReplanEvent::over_budget);
+  EXPECT_FALSE(r0.committed);
+  EXPECT_TRUE(is_timeout(r0.event, r0.status));
+  EXPECT_EQ(r1.event, ReplanEvent::late_plan);
+  EXPECT_TRUE(is_timeout(r1.event, r1.status));
+  EXPECT_EQ(r2.event, ReplanEvent::no_plan);
+  EXPECT_TRUE(is_timeout(r2.event, r2.status));
+  EXPECT_EQ(r3.event, ReplanEvent::committed);
+  EXPECT_TRUE(r3.committed);
+  EXPECT_FALSE(is_timeout(r3.event, r3.status));
+  EXPECT_NEAR(r3.planning_ms, (100 + 100 * 70) * cfg.work.ms_per_check, 1e-12);
+  // Work timing: every request carried the budget in work units under the mission's model.
+  ASSERT_EQ(planner.requests.size(), 4u);
+  EXPECT_DOUBLE_EQ(planner.requests[0].budget.work_units, 100 * per_ms);
+  EXPECT_DOUBLE_EQ(planner.requests[0].budget.work_model.checks_per_bvp, cfg.work.checks_per_bvp);
+}
+
+TEST(ReplanLoop, WithoutAPlanTheRobotBrakesInsideKnownFreeSpace) {
+  // Plans until the robot is at speed, then nothing: the committed braking tail must bring it
+  // to rest without leaving known-free space, and the loop keeps it there.
+  MissionConfig cfg = config();
+  ScriptedPlanner planner([&](const PlanRequest& r, int q) {
+    if (q < 40) return bvp_to_target(r, Dynamics{2, 3, Limits{3.0, 2.0, kInf}});
+    PlanResult none;
+    none.status = PlanStatus::no_path;
+    return none;
+  });
+  ReplanLoop loop(planner, cfg, v2(2, 10), v2(38, 10));
+  // Known space ends at x = 16 (unknown beyond): the commits must keep braking room before it.
+  OccupancyGrid known = known_free();
+  for (int j = 0; j < known.size()[1]; ++j)
+    for (int i = 160; i < known.size()[0]; ++i) known.set({i, j, 0}, Cell::unknown);
+  double top_speed = 0;
+  for (int k = 0; k < 90; ++k) {
+    const ReplanRecord rec = loop.replan(known);
+    top_speed = std::max(top_speed, VecX(rec.state.vel()).norm());
+    if (k >= 40) {
+      EXPECT_FALSE(rec.committed);
+    }
+  }
+  EXPECT_GT(top_speed, 1.0);
+  EXPECT_LT(loop.trajectory().eval(0, loop.trajectory().duration())[0], 16.0);
+  const Trajectory& flown = loop.trajectory();
+  const State end = flown.state_at(flown.duration(), 3);
+  EXPECT_LT(VecX(end.vel()).norm(), 1e-6) << "the robot did not come to rest";
+  // Every flown point stays in known-free cells grown by the radius.
+  OccupancyGrid safe = known;
+  safe.policy().unknown_is_occupied = true;
+  safe.policy().outside_is_occupied = true;
+  safe = planning_map(safe, cfg.robot_radius);
+  EXPECT_TRUE(trajectory_free(safe, flown, 0.01));
+}
+
+TEST(ReplanLoop, TargetPlansArriveAndRestAtTheGoal) {
+  MissionConfig cfg = config();
+  cfg.stop_at_goal = true;
+  ScriptedPlanner planner([&](const PlanRequest& r, int) { return bvp_to_target(r, Dynamics{2, 3, Limits{3.0, 2.0, kInf}}); });
+  const VecX goal = v2(14, 10);
+  ReplanLoop loop(planner, cfg, v2(2, 10), goal);
+  const OccupancyGrid known = known_free();
+  bool aimed_at_rest = false;
+  for (int k = 0; k < 120; ++k) {
+    const ReplanRecord rec = loop.replan(known);
+    ASSERT_TRUE(rec.committed) << "cycle " << k << ": " << to_string(rec.event) << " " << rec.message << " start "
+                               << rec.start.to_string() << " local goal " << rec.local_goal[0] << "," << rec.local_goal[1]
+                               << " target v " << (rec.target_velocity.size() ? rec.target_velocity[0] : -1.0);
+    if (rec.local_goal_is_mission_goal) {
+      ASSERT_EQ(rec.target_velocity.size(), 2);
+      aimed_at_rest = aimed_at_rest || rec.target_velocity.norm() == 0;
+    } else if (rec.target_velocity.size() == 2) {
+      // Cruise targets point along the straight global path at the limit.
+      EXPECT_NEAR(rec.target_velocity[0], 0.98 * 3.0, 1e-9);
+      EXPECT_NEAR(rec.target_velocity[1], 0.0, 1e-9);
+    }
+  }
+  EXPECT_TRUE(aimed_at_rest);
+  const Trajectory& flown = loop.trajectory();
+  const State end = flown.state_at(flown.duration(), 3);
+  EXPECT_LT((VecX(end.pos()) - goal).norm(), 1e-6);
+  EXPECT_LT(VecX(end.vel()).norm(), 1e-6);
+  // Straight: the flight never leaves the line y = 10.
+  for (double t = 0; t < flown.duration(); t += 0.05) EXPECT_NEAR(flown.eval(0, t)[1], 10.0, 1e-6);
+}
+
+TEST(ReplanLoop, HoldingStillSendsNoProgress) {
+  MissionConfig cfg = config();
+  cfg.progress_window = 2.0;
+  cfg.progress_min = 1.0;
+  ScriptedPlanner planner([](const PlanRequest& r, int) {
+    PlanResult res;  // a zero-length plan holding the start (at rest)
+    res.status = PlanStatus::solved;
+    PolySegment hold(2, 4, 0.0);
+    for (int i = 0; i < 2; ++i) hold.coeff(i, 0) = r.start(0, i);
+    res.trajectory.append(hold);
+    return res;
+  });
+  ReplanLoop loop(planner, cfg, v2(2, 10), v2(35, 10));
+  const OccupancyGrid known = known_free();
+  int flagged = 0;
+  for (int k = 0; k < 41; ++k) flagged += loop.replan(known).no_progress ? 1 : 0;  // 10 s
+  // One event per 2 s window without 1 m of progress: at 2, 4, ..., 10 s.
+  EXPECT_EQ(flagged, 5);
+  EXPECT_EQ(planner.events.size(), 5u);
+  for (const auto e : planner.events) EXPECT_EQ(e, FlightEvent::no_progress);
+}
+
+}  // namespace
+}  // namespace canopy
