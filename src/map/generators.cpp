@@ -77,6 +77,32 @@ void validate(const ForestConfig& c) {
   for (const auto* p : {&c.start, &c.goal})
     if (p->has_value() && ((*p)->size() != c.dim || !(*p)->allFinite()))
       throw InvalidArgument(fmt::format("forest: start/goal must have {} finite values", c.dim));
+  const bool understory = c.trunk_height || c.crowns.fraction > 0 || c.logs.per_m2 > 0;
+  if (understory && c.dim != 3) throw InvalidArgument("forest: trunk_height, crowns and logs are for 3D forests");
+  if (c.trunk_height) {
+    const auto& h = *c.trunk_height;
+    if (!(h.min > 0) || !(h.min <= h.max) || !std::isfinite(h.max))
+      throw InvalidArgument("forest: trunk_height needs 0 < min <= max (finite)");
+  }
+  if (!(c.crowns.fraction >= 0 && c.crowns.fraction <= 1)) throw InvalidArgument("forest: crowns.fraction must be in [0, 1]");
+  if (c.crowns.fraction > 0) {
+    if (!c.trunk_height) throw InvalidArgument("forest: crowns need trunk_height (a crown sits on a trunk's top)");
+    const auto& r = c.crowns.radius;
+    if (!(r.min > 0) || !(r.min <= r.max) || !(r.stddev >= 0) || !(r.mean >= r.min && r.mean <= r.max) ||
+        !std::isfinite(r.max))
+      throw InvalidArgument("forest: crowns.radius needs 0 < min <= mean <= max (finite) and stddev >= 0");
+  }
+  if (!(c.logs.per_m2 >= 0) || !std::isfinite(c.logs.per_m2)) throw InvalidArgument("forest: logs.per_m2 must be >= 0");
+  if (c.logs.per_m2 > 0) {
+    const auto& l = c.logs;
+    if (!(l.length.min > 0) || !(l.length.min <= l.length.max) || !std::isfinite(l.length.max))
+      throw InvalidArgument("forest: logs.length needs 0 < min <= max (finite)");
+    if (!(l.thickness.min > 0) || !(l.thickness.min <= l.thickness.max) || !std::isfinite(l.thickness.max))
+      throw InvalidArgument("forest: logs.thickness needs 0 < min <= max (finite)");
+    for (int k = 0; k < c.dim; ++k)
+      if (l.thickness.max >= c.upper[k] - c.lower[k] || (k < 2 && l.length.max > c.upper[k] - c.lower[k]))
+        throw InvalidArgument("forest: logs do not fit in the bounds");
+  }
   auto check_density = [](const DensitySpec& d, const std::string& where) {
     if (!(d.value > 0) || !std::isfinite(d.value))
       throw InvalidArgument(fmt::format("forest: {} density value must be positive, got {}", where, d.value));
@@ -208,6 +234,63 @@ void validate(const ObstacleFieldConfig& c) {
     if (c.size_max > c.upper[k] - c.lower[k]) throw InvalidArgument("obstacle field: obstacles larger than the bounds");
 }
 
+/// 3D: trunk tops and crowns of one region's trees, from their own streams (so the trunks in
+/// xy, and the calibration, do not depend on them). Every tree draws the same numbers whether
+/// or not it gets a crown.
+void grow_tops(const ForestConfig& c, std::size_t region, std::vector<Cylinder>& trees, std::vector<Sphere>& crowns) {
+  Rng height(stream_seed(c.seed, region, 4)), crown(stream_seed(c.seed, region, 5));
+  const double floor = c.lower[2];
+  for (auto& t : trees) {
+    const double top = floor + height.uniform(c.trunk_height->min, c.trunk_height->max);
+    t.z_min = floor;
+    t.z_max = top;
+    const double u = crown.uniform();
+    const double radius = sample_radius(crown, c.crowns.radius);
+    if (!(u < c.crowns.fraction)) continue;
+    VecX centre(3);
+    centre << t.x, t.y, top;
+    bool clear = true;
+    for (const auto* p : {&c.start, &c.goal})
+      if (p->has_value() && ((**p) - centre).norm() - radius < c.clear_radius) clear = false;
+    if (clear) crowns.push_back({centre, radius});
+  }
+}
+
+/// 3D: fallen logs, boxes on the floor along x or y, none within clear_radius of start or goal
+/// (in xy, like the trunks); a log that finds no free place in 100 draws is left out.
+void place_logs(const ForestConfig& c, std::vector<Box>& boxes) {
+  Rng rng(stream_seed(c.seed, 1000, 6));
+  const double area = (c.upper[0] - c.lower[0]) * (c.upper[1] - c.lower[1]);
+  const auto count = static_cast<std::size_t>(std::llround(c.logs.per_m2 * area));
+  if (count > 1000000) throw InvalidArgument(fmt::format("forest: {} logs is too many", count));
+  for (std::size_t i = 0; i < count; ++i) {
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      const int along = rng.uniform() < 0.5 ? 0 : 1, across = 1 - along;
+      const double length = rng.uniform(c.logs.length.min, c.logs.length.max);
+      const double thick = rng.uniform(c.logs.thickness.min, c.logs.thickness.max);
+      Box b{VecX(3), VecX(3)};
+      const double ca = rng.uniform(c.lower[along] + length / 2, c.upper[along] - length / 2);
+      const double cb = rng.uniform(c.lower[across] + thick / 2, c.upper[across] - thick / 2);
+      b.lower[along] = ca - length / 2, b.upper[along] = ca + length / 2;
+      b.lower[across] = cb - thick / 2, b.upper[across] = cb + thick / 2;
+      b.lower[2] = c.lower[2], b.upper[2] = c.lower[2] + thick;
+      bool clear = true;
+      for (const auto* p : {&c.start, &c.goal}) {
+        if (!p->has_value()) continue;
+        double d2 = 0;
+        for (int k = 0; k < 2; ++k) {
+          const double e = std::max({b.lower[k] - (**p)[k], 0.0, (**p)[k] - b.upper[k]});
+          d2 += e * e;
+        }
+        clear = clear && std::sqrt(d2) >= c.clear_radius;
+      }
+      if (!clear) continue;
+      boxes.push_back(std::move(b));
+      break;
+    }
+  }
+}
+
 }  // namespace
 
 World generate_forest(const ForestConfig& config) {
@@ -235,10 +318,12 @@ World generate_forest(const ForestConfig& config) {
     } else {
       n = calibrate(gen, r.density, i);
     }
-    const std::vector<Cylinder> trees = gen.trees(n);
-    w.trees.insert(w.trees.end(), trees.begin(), trees.end());
+    std::vector<Cylinder> trees = gen.trees(n);
     w.regions.push_back({r.x_min, r.x_max, forest_stats(trees, gen.area())});
+    if (config.trunk_height) grow_tops(config, i, trees, w.spheres);
+    w.trees.insert(w.trees.end(), trees.begin(), trees.end());
   }
+  if (config.logs.per_m2 > 0) place_logs(config, w.boxes);
   return w;
 }
 
@@ -360,6 +445,26 @@ DensitySpec read_density(const YAML::Node& n, const std::string& file, const std
   return d;
 }
 
+RadiusDistribution read_radius(const YAML::Node& r, const std::string& file, const std::string& field) {
+  if (!r.IsMap()) throw FormatError(file, field, "must be a mapping {mean, stddev, min, max}");
+  check_keys(r, {"mean", "stddev", "min", "max"}, file, field);
+  RadiusDistribution d;
+  d.mean = as_positive(r["mean"], file, field + ".mean");
+  d.stddev = r["stddev"] ? as_nonnegative(r["stddev"], file, field + ".stddev") : 0.0;
+  d.min = r["min"] ? as_positive(r["min"], file, field + ".min") : d.mean;
+  d.max = r["max"] ? as_positive(r["max"], file, field + ".max") : d.mean;
+  if (!(d.min <= d.mean && d.mean <= d.max)) throw FormatError(file, field, "needs min <= mean <= max");
+  return d;
+}
+
+UniformRange read_range(const YAML::Node& n, const std::string& file, const std::string& field) {
+  if (!n.IsMap()) throw FormatError(file, field, "must be a mapping {min, max}");
+  check_keys(n, {"min", "max"}, file, field);
+  UniformRange r{as_positive(n["min"], file, field + ".min"), as_positive(n["max"], file, field + ".max")};
+  if (r.min > r.max) throw FormatError(file, field, "min must not exceed max");
+  return r;
+}
+
 void read_bounds(const YAML::Node& root, const std::string& file, int dim, VecX& lower, VecX& upper) {
   const YAML::Node b = root["bounds"];
   if (!b) throw FormatError(file, "bounds", "missing");
@@ -393,7 +498,7 @@ GeneratorConfig parse_generator_config(const std::string& text, const std::strin
   };
   if (gc.kind == "forest") {
     check_keys(root, {"generator", "dim", "bounds", "seed", "placement", "min_gap", "jitter", "radius", "density", "regions",
-                      "start", "goal", "clear_radius", "border_margin"},
+                      "start", "goal", "clear_radius", "border_margin", "trunk_height", "crowns", "logs"},
                file, "");
     ForestConfig& c = gc.forest;
     c.dim = d;
@@ -411,16 +516,7 @@ GeneratorConfig parse_generator_config(const std::string& text, const std::strin
       c.jitter = as_nonnegative(root["jitter"], file, "jitter");
       if (c.jitter > 1) throw FormatError(file, "jitter", fmt::format("must be in [0, 1], got {}", c.jitter));
     }
-    if (const YAML::Node r = root["radius"]; r) {
-      if (!r.IsMap()) throw FormatError(file, "radius", "must be a mapping {mean, stddev, min, max}");
-      check_keys(r, {"mean", "stddev", "min", "max"}, file, "radius");
-      c.radius.mean = as_positive(r["mean"], file, "radius.mean");
-      c.radius.stddev = r["stddev"] ? as_nonnegative(r["stddev"], file, "radius.stddev") : 0.0;
-      c.radius.min = r["min"] ? as_positive(r["min"], file, "radius.min") : c.radius.mean;
-      c.radius.max = r["max"] ? as_positive(r["max"], file, "radius.max") : c.radius.mean;
-      if (!(c.radius.min <= c.radius.mean && c.radius.mean <= c.radius.max))
-        throw FormatError(file, "radius", "needs min <= mean <= max");
-    }
+    if (const YAML::Node r = root["radius"]; r) c.radius = read_radius(r, file, "radius");
     if (root["density"]) c.density = read_density(root["density"], file, "density");
     if (const YAML::Node rs = root["regions"]; rs && !rs.IsNull()) {
       if (!rs.IsSequence()) throw FormatError(file, "regions", "must be a list of {x_min, x_max, density}");
@@ -438,6 +534,21 @@ GeneratorConfig parse_generator_config(const std::string& text, const std::strin
     opt_vec("goal", c.goal);
     if (root["clear_radius"]) c.clear_radius = as_nonnegative(root["clear_radius"], file, "clear_radius");
     if (root["border_margin"]) c.border_margin = as_nonnegative(root["border_margin"], file, "border_margin");
+    if (const YAML::Node h = root["trunk_height"]; h) c.trunk_height = read_range(h, file, "trunk_height");
+    if (const YAML::Node cr = root["crowns"]; cr) {
+      if (!cr.IsMap()) throw FormatError(file, "crowns", "must be a mapping {fraction, radius}");
+      check_keys(cr, {"fraction", "radius"}, file, "crowns");
+      c.crowns.fraction = as_nonnegative(cr["fraction"], file, "crowns.fraction");
+      if (c.crowns.fraction > 1) throw FormatError(file, "crowns.fraction", fmt::format("must be in [0, 1], got {}", c.crowns.fraction));
+      if (cr["radius"]) c.crowns.radius = read_radius(cr["radius"], file, "crowns.radius");
+    }
+    if (const YAML::Node l = root["logs"]; l) {
+      if (!l.IsMap()) throw FormatError(file, "logs", "must be a mapping {per_m2, length, thickness}");
+      check_keys(l, {"per_m2", "length", "thickness"}, file, "logs");
+      c.logs.per_m2 = as_nonnegative(l["per_m2"], file, "logs.per_m2");
+      if (l["length"]) c.logs.length = read_range(l["length"], file, "logs.length");
+      if (l["thickness"]) c.logs.thickness = read_range(l["thickness"], file, "logs.thickness");
+    }
     wrap([&] { validate(c); });
   } else if (gc.kind == "obstacle_field") {
     check_keys(root, {"generator", "dim", "bounds", "seed", "shape", "count", "size", "min_spacing", "full_height", "start",
@@ -475,6 +586,27 @@ GeneratorConfig parse_generator_config(const std::string& text, const std::strin
   return gc;
 }
 
+bool is_generator_config(const std::string& path) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw FormatError(path, "", "cannot open file");
+  // Configs are a few hundred bytes; maps and bags are not parsed here.
+  if (in.tellg() > (1 << 20)) return false;
+  in.seekg(0);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string text = ss.str();
+  if (text.rfind("generator:", 0) != 0 && text.find("\ngenerator:") == std::string::npos) return false;
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+  if (!root.IsMap()) return false;
+  const YAML::Node g = root["generator"];
+  return g && g.IsScalar() && (g.Scalar() == "forest" || g.Scalar() == "obstacle_field");
+}
+
 GeneratorConfig read_generator_config(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw FormatError(path, "", "cannot open file");
@@ -509,6 +641,15 @@ std::string generator_config_to_yaml(const GeneratorConfig& gc) {
     }
     ends(c.start, c.goal, c.clear_radius);
     s += fmt::format("border_margin: {}\n", num(c.border_margin));
+    if (c.trunk_height) s += fmt::format("trunk_height: {{min: {}, max: {}}}\n", num(c.trunk_height->min), num(c.trunk_height->max));
+    if (c.crowns.fraction > 0)
+      s += fmt::format("crowns: {{fraction: {}, radius: {{mean: {}, stddev: {}, min: {}, max: {}}}}}\n", num(c.crowns.fraction),
+                       num(c.crowns.radius.mean), num(c.crowns.radius.stddev), num(c.crowns.radius.min),
+                       num(c.crowns.radius.max));
+    if (c.logs.per_m2 > 0)
+      s += fmt::format("logs: {{per_m2: {}, length: {{min: {}, max: {}}}, thickness: {{min: {}, max: {}}}}}\n",
+                       num(c.logs.per_m2), num(c.logs.length.min), num(c.logs.length.max), num(c.logs.thickness.min),
+                       num(c.logs.thickness.max));
   } else {
     const ObstacleFieldConfig& c = gc.field;
     common(c.dim, c.lower, c.upper, c.seed);

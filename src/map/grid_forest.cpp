@@ -8,16 +8,16 @@
 namespace canopy {
 
 double covered_fraction(const OccupancyGrid& g, double x_min, double x_max) {
-  if (g.dim() != 2) throw InvalidArgument("covered_fraction: needs a 2D grid");
   const double res = g.resolution(), x0 = g.origin()[0];
   std::size_t cells = 0, occupied = 0;
   for (int i = 0; i < g.size()[0]; ++i) {
     const double x = x0 + (i + 0.5) * res;
     if (x < x_min || x >= x_max) continue;
-    for (int j = 0; j < g.size()[1]; ++j) {
-      ++cells;
-      occupied += g.at({i, j, 0}) == Cell::occupied;
-    }
+    for (int k = 0; k < g.size()[2]; ++k)
+      for (int j = 0; j < g.size()[1]; ++j) {
+        ++cells;
+        occupied += g.at({i, j, k}) == Cell::occupied;
+      }
   }
   return cells ? static_cast<double>(occupied) / static_cast<double>(cells) : 0.0;
 }

@@ -3,7 +3,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 
 #include "canopy/map/generators.hpp"
 
@@ -208,6 +212,127 @@ TEST(GeneratorConfig, RoundTripAndRejection) {
   rejects("generator: obstacle_field\n" + b, "count: missing");
   rejects("generator: obstacle_field\n" + b + "count: 5\nsize: {min: 3, max: 1}\n", "size");
   rejects("generator: obstacle_field\n" + b + "count: 5\ncolour: red\n", "colour: unknown field");
+  const std::string d = "density: {trees_per_m2: 0.1}\n";
+  rejects("generator: forest\n" + b + d + "trunk_height: {min: 1, max: 3}\n", "3D forests");
+  const std::string b3 = "dim: 3\nbounds: {lower: [0, 0, 0], upper: [10, 10, 6]}\n";
+  rejects("generator: forest\n" + b3 + d + "trunk_height: {min: 4, max: 3}\n", "trunk_height: min must not exceed max");
+  rejects("generator: forest\n" + b3 + d + "crowns: {fraction: 0.5}\n", "crowns need trunk_height");
+  rejects("generator: forest\n" + b3 + d + "trunk_height: {min: 1, max: 3}\ncrowns: {fraction: 1.5}\n", "crowns.fraction");
+  rejects("generator: forest\n" + b3 + d + "logs: {per_m2: 0.1, length: {min: 2, max: 20}}\n", "logs do not fit");
+  rejects("generator: forest\n" + b3 + d + "logs: {per_m2: 0.1, girth: 1}\n", "logs.girth: unknown field");
+}
+
+ForestConfig forest3d(std::uint64_t seed) {
+  ForestConfig c;
+  c.dim = 3;
+  c.lower = VecX(Eigen::Vector3d(0, 0, 0));
+  c.upper = VecX(Eigen::Vector3d(40, 16, 6));
+  c.seed = seed;
+  c.placement = Placement::jittered_grid;
+  c.density = {DensitySpec::Kind::corridor_width, 2.6};
+  c.start = VecX(Eigen::Vector3d(2, 8, 2));
+  c.goal = VecX(Eigen::Vector3d(38, 8, 2));
+  c.trunk_height = UniformRange{2.0, 7.0};
+  c.crowns.fraction = 0.6;
+  c.logs.per_m2 = 0.02;
+  return c;
+}
+
+TEST(Forest3d, TrunkHeightsCrownsLogsAndClearZones) {
+  for (std::uint64_t seed = 1; seed <= 10; ++seed) {
+    const ForestConfig c = forest3d(seed);
+    const World w = generate_forest(c);
+    ASSERT_EQ(w.dim, 3);
+    ASSERT_GT(w.trees.size(), 20u);
+    // The trunks in xy are the 2D forest's: the understory draws from its own streams.
+    ForestConfig flat = c;
+    flat.trunk_height.reset();
+    flat.crowns.fraction = 0;
+    flat.logs.per_m2 = 0;
+    const World bare = generate_forest(flat);
+    ASSERT_EQ(bare.trees.size(), w.trees.size());
+    for (std::size_t i = 0; i < w.trees.size(); ++i) {
+      EXPECT_EQ(w.trees[i].x, bare.trees[i].x);
+      EXPECT_EQ(w.trees[i].radius, bare.trees[i].radius);
+      EXPECT_TRUE(bare.trees[i].full_height());
+      EXPECT_EQ(w.trees[i].z_min, 0.0);
+      EXPECT_GE(w.trees[i].z_max, 2.0);
+      EXPECT_LE(w.trees[i].z_max, 7.0);
+    }
+    // Crowns sit on trunk tops, with radii in range, clear of start and goal.
+    std::size_t on_top = 0;
+    for (const auto& s : w.spheres) {
+      EXPECT_GE(s.radius, c.crowns.radius.min);
+      EXPECT_LE(s.radius, c.crowns.radius.max);
+      for (const auto& t : w.trees) on_top += t.x == s.centre[0] && t.y == s.centre[1] && t.z_max == s.centre[2];
+      EXPECT_GE((s.centre - *c.start).norm() - s.radius, c.clear_radius);
+      EXPECT_GE((s.centre - *c.goal).norm() - s.radius, c.clear_radius);
+    }
+    EXPECT_EQ(on_top, w.spheres.size());
+    EXPECT_GT(w.spheres.size(), w.trees.size() / 3);
+    EXPECT_LT(w.spheres.size(), w.trees.size());
+    // Logs lie on the floor, inside the bounds, as long as asked, clear of start and goal.
+    EXPECT_EQ(w.boxes.size(), 13u);  // round(0.02 x 640 m^2)
+    for (const auto& b : w.boxes) {
+      EXPECT_EQ(b.lower[2], 0.0);
+      const double thick = b.upper[2];
+      EXPECT_GE(thick, c.logs.thickness.min);
+      EXPECT_LE(thick, c.logs.thickness.max);
+      const double lx = b.upper[0] - b.lower[0], ly = b.upper[1] - b.lower[1];
+      EXPECT_NEAR(std::min(lx, ly), thick, 1e-12);
+      EXPECT_GE(std::max(lx, ly), c.logs.length.min - 1e-12);
+      EXPECT_LE(std::max(lx, ly), c.logs.length.max + 1e-12);
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_GE(b.lower[k], c.lower[k] - 1e-12);
+        EXPECT_LE(b.upper[k], c.upper[k] + 1e-12);
+      }
+      for (const VecX* p : {&*c.start, &*c.goal}) {
+        const double dx = std::max({b.lower[0] - (*p)[0], 0.0, (*p)[0] - b.upper[0]});
+        const double dy = std::max({b.lower[1] - (*p)[1], 0.0, (*p)[1] - b.upper[1]});
+        EXPECT_GE(std::hypot(dx, dy), c.clear_radius);
+      }
+    }
+    EXPECT_FALSE(world_collides(w, *c.start, 1.0));
+    EXPECT_FALSE(world_collides(w, *c.goal, 1.0));
+    // Same seed, same bytes; the world's config regenerates it.
+    EXPECT_EQ(world_to_yaml(generate_forest(c)), world_to_yaml(w));
+    EXPECT_EQ(world_to_yaml(generate(parse_generator_config(w.generator))), world_to_yaml(w));
+  }
+}
+
+TEST(Forest3d, DefaultConfigHasThirtyObstaclesAtEverySeed) {
+  GeneratorConfig gc = read_generator_config(CANOPY_SOURCE_DIR "/data/worlds/forest_3d.yaml");
+  ASSERT_EQ(gc.forest.dim, 3);
+  ASSERT_TRUE(gc.forest.trunk_height);
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    gc.forest.seed = seed;
+    const World w = generate(gc);
+    EXPECT_GE(obstacle_count(w), 30u) << "seed " << seed;
+    EXPECT_FALSE(w.spheres.empty());
+    EXPECT_FALSE(w.boxes.empty());
+  }
+}
+
+TEST(GeneratorConfig, IsToldApartFromWorldsAndMaps) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("canopy_gen_detect_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& text) {
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+  };
+  GeneratorConfig gc;
+  gc.kind = "forest";
+  gc.forest = forest3d(4);
+  const std::string config = write("config.yaml", generator_config_to_yaml(gc));
+  EXPECT_TRUE(is_generator_config(config));
+  EXPECT_TRUE(is_generator_config(CANOPY_SOURCE_DIR "/data/worlds/forest_3d.yaml"));
+  // A generated world carries its config as a block of text under `generator`: a world.
+  EXPECT_FALSE(is_generator_config(write("world.yaml", world_to_yaml(generate(gc)))));
+  EXPECT_FALSE(is_generator_config(write("mpl.yaml", "- origin: [0, 0]\n- dim: [1, 1]\n- resolution: 1\n- data: [0]\n")));
+  EXPECT_FALSE(is_generator_config(write("junk.yaml", "generator: [unclosed\n")));
+  EXPECT_THROW(is_generator_config((dir / "missing.yaml").string()), FormatError);
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

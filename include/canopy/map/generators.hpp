@@ -1,6 +1,7 @@
 #pragma once
 /// @file Seeded world generators: forests (Poisson, hard-core and jittered-grid placement,
-/// trunk radius distribution, density regions along the mission axis, clear zones) and random
+/// trunk radius distribution, density regions along the mission axis, clear zones; in 3D
+/// trunks of varied height, crowns and fallen logs) and random
 /// obstacle fields for planning benchmarks. The generator config format is in
 /// docs/formats.md ("canopy world (YAML)"). Same config and seed -> the same bytes out (the
 /// generators use their own portable sampling on top of std::mt19937_64).
@@ -38,6 +39,24 @@ struct ForestRegion {
   DensitySpec density;
 };
 
+/// A uniform range [min, max].
+struct UniformRange {
+  double min = 0, max = 0;
+};
+
+/// 3D forests: crowns, spheres at the tops of trunks.
+struct CrownSpec {
+  double fraction = 0;  ///< probability that a trunk carries a crown (0: none)
+  RadiusDistribution radius{1.0, 0.3, 0.5, 1.5};
+};
+
+/// 3D forests: fallen logs, boxes lying on the floor along x or y.
+struct LogSpec {
+  double per_m2 = 0;                ///< logs per m^2 of floor (0: none); count = round(per_m2 x area)
+  UniformRange length{2.0, 6.0};    ///< [m]
+  UniformRange thickness{0.3, 0.6};  ///< width = height [m]
+};
+
 struct ForestConfig {
   int dim = 2;
   VecX lower = VecX::Zero(2), upper = VecX::Zero(2);
@@ -52,6 +71,11 @@ struct ForestConfig {
   double clear_radius = 2.0;  ///< no trunk within this distance of start or goal (surface distance)
   /// Keep trees whose centre is at least this far inside the bounds (m).
   double border_margin = 0.0;
+  /// 3D only. Trunk tops uniform in [min, max] above the floor (unset: trunks span the whole
+  /// height). The floor and the ceiling are the z bounds.
+  std::optional<UniformRange> trunk_height;
+  CrownSpec crowns;  ///< 3D only: a sphere centred at a trunk's top (needs trunk_height)
+  LogSpec logs;      ///< 3D only: fallen logs on the floor
 };
 
 enum class ObstacleShape { boxes, cylinders };
@@ -85,6 +109,12 @@ struct GeneratorConfig {
 World generate_forest(const ForestConfig& config);
 World generate_obstacle_field(const ObstacleFieldConfig& config);
 World generate(const GeneratorConfig& config);
+
+/// Whether the YAML file at `path` is a generator config (a mapping whose `generator` is one
+/// word, forest or obstacle_field) rather than a world (whose `generator` is a block of text)
+/// or another map. False for a file that is no YAML mapping; throws FormatError when it cannot
+/// be opened.
+bool is_generator_config(const std::string& path);
 
 /// Reads a generator config; FormatError "file: field: problem" on malformed input.
 GeneratorConfig read_generator_config(const std::string& path);

@@ -39,7 +39,7 @@ struct GridForest {
 /// InvalidArgument for a 3D grid.
 GridForest measure_grid_forest(const OccupancyGrid& grid);
 
-/// Occupied fraction of the cells of a 2D grid whose centres have x in [x_min, x_max); 0 when
+/// Occupied fraction of the cells (2D or 3D) whose centres have x in [x_min, x_max); 0 when
 /// there are none.
 double covered_fraction(const OccupancyGrid& grid, double x_min, double x_max);
 
