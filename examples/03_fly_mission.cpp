@@ -51,7 +51,7 @@ int main(int argc, char** argv) {
     const canopy::FlyOutput flight = canopy::run_fly(job, lattices);
     const canopy::SimResult& r = flight.result;
     std::printf("%zu trees; %s: %s in %.2f s, path %.1f m, mean %.2f m/s, %llu replans, %llu dispersion switches\n",
-                flight.world.trees.size(), r.planner.c_str(), canopy::to_string(r.outcome), r.mission_time,
+                flight.world->trees.size(), r.planner.c_str(), canopy::to_string(r.outcome), r.mission_time,
                 r.path_length, r.mean_speed, static_cast<unsigned long long>(r.replans),
                 static_cast<unsigned long long>(r.dispersion_switches));
     std::printf("smallest clearance to a tree %.2f m\n", r.min_clearance);

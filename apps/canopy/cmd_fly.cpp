@@ -1,5 +1,5 @@
-// `canopy fly`: a closed-loop mission through a forest with the adaptive planner (or a fixed
-// lattice member, or the input-sampling baseline), writing log.csv, trajectory.csv,
+// `canopy fly`: a closed-loop mission through a forest or any map with the adaptive planner (or a
+// fixed lattice member, or the input-sampling baseline), writing log.csv, trajectory.csv,
 // summary.json and figures into OUT_DIR. The mission itself is canopy::run_fly
 // (experiments/runs.hpp).
 #include <cmath>
@@ -15,6 +15,7 @@
 #include "canopy/map/world.hpp"
 #include "canopy/sim/simulator.hpp"
 #include "cli_lattices.hpp"
+#include "cli_util.hpp"
 #include "command.hpp"
 #include "plot.hpp"
 
@@ -28,9 +29,13 @@ struct FlyArgs {
   std::string world;
   std::string mission;
   std::string planner;
+  std::string topic;
+  std::string start, goal;
+  std::string unknown = "auto";
   std::vector<std::string> lattices;
   std::size_t vertices = 0;
   std::uint64_t seed = 1;
+  bool seed_given = false;
   double budget_ms = 0;
   std::string timing;
   std::string out;
@@ -38,30 +43,58 @@ struct FlyArgs {
   bool quiet = false;
 };
 
-json plot_data(const World& w, const SimResult& r, const std::string& figure) {
+json vec_json(const VecX& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+json plot_data(const FlyOutput& fly, const std::string& figure) {
+  const GroundTruth& truth = *fly.truth;
+  const SimResult& r = fly.result;
+  for (const auto& note : fly.notes) std::fprintf(stderr, "canopy: note: %s\n", note.c_str());
   json j;
   j["figure"] = figure;
-  j["lower"] = std::vector<double>(w.lower.data(), w.lower.data() + w.lower.size());
-  j["upper"] = std::vector<double>(w.upper.data(), w.upper.data() + w.upper.size());
-  json trees = json::array();
-  for (const auto& t : w.trees) trees.push_back({t.x, t.y, t.radius});
+  j["dim"] = truth.dim();
+  j["lower"] = vec_json(truth.lower());
+  j["upper"] = vec_json(truth.upper());
+  // Obstacles: a world's shapes (trunks [x, y, r, z_min, z_max], spheres [x, y, z, r], boxes
+  // [lower..., upper...]), or a map's cells seen from above (and from the side in 3D).
+  json trees = json::array(), spheres = json::array(), boxes = json::array();
+  if (fly.world) {
+    const World& w = *fly.world;
+    for (const auto& t : w.trees)
+      trees.push_back({t.x, t.y, t.radius, t.full_height() || w.dim == 2 ? w.lower[w.dim - 1] : t.z_min,
+                       t.full_height() || w.dim == 2 ? w.upper[w.dim - 1] : t.z_max});
+    for (const auto& s : w.spheres) {
+      json c = vec_json(s.centre);
+      c.push_back(s.radius);
+      spheres.push_back(c);
+    }
+    for (const auto& b : w.boxes) {
+      json c = vec_json(b.lower);
+      for (int k = 0; k < b.upper.size(); ++k) c.push_back(b.upper[k]);
+      boxes.push_back(c);
+    }
+  } else if (figure == "top") {
+    const OccupancyGrid& g = truth.sensor_grid();
+    j["image"] = grid_image(g, 1200);
+    if (g.dim() == 3) j["side_image"] = grid_image(g, 1200, 0, 2);
+  }
   j["trees"] = trees;
-  json boxes = json::array();
-  for (const auto& b : w.boxes) boxes.push_back({b.lower[0], b.lower[1], b.upper[0], b.upper[1]});
+  j["spheres"] = spheres;
   j["boxes"] = boxes;
-  j["start"] = {r.start[0], r.start[1]};
-  j["goal"] = {r.goal[0], r.goal[1]};
+  j["start"] = vec_json(r.start);
+  j["goal"] = vec_json(r.goal);
   j["outcome"] = to_string(r.outcome);
   j["planner"] = r.planner;
-  json tx = json::array(), ty = json::array(), tt = json::array(), sp = json::array();
+  json tx = json::array(), ty = json::array(), tz = json::array(), tt = json::array(), sp = json::array();
   for (const auto& s : r.trajectory) {
     if (s.t > r.mission_time + 1e-9) break;
     tt.push_back(s.t);
     tx.push_back(s.state(0, 0));
     ty.push_back(s.state(0, 1));
+    if (truth.dim() == 3) tz.push_back(s.state(0, 2));
     sp.push_back(VecX(s.state.vel()).norm());
   }
   j["traj"] = {{"t", tt}, {"x", tx}, {"y", ty}, {"speed", sp}};
+  if (truth.dim() == 3) j["traj"]["z"] = tz;
   json lt = json::array(), pm = json::array(), bm = json::array(), dp = json::array(), dg = json::array(),
        ok = json::array(), vm = json::array();
   for (const auto& row : r.log) {
@@ -83,6 +116,11 @@ void run_fly(const FlyArgs& a) {
   FlyJob job;
   job.world_path = a.world;
   job.seed = a.seed;
+  job.seed_given = a.seed_given;
+  job.topic = a.topic;
+  job.unknown = parse_unknown_policy(a.unknown);
+  if (!a.start.empty()) job.start = parse_numbers(a.start, "--start");
+  if (!a.goal.empty()) job.goal = parse_numbers(a.goal, "--goal");
   job.mission_path = a.mission;
   if (!a.planner.empty()) job.planner = parse_planner_kind(a.planner);
   job.lattices = a.lattices;
@@ -92,17 +130,19 @@ void run_fly(const FlyArgs& a) {
   LatticeProvider lattices = cli_lattice_provider(a.quiet);
   const FlyOutput fly = canopy::run_fly(job, lattices);
   const SimResult& r = fly.result;
+  for (const auto& note : fly.notes) std::fprintf(stderr, "canopy: note: %s\n", note.c_str());
 
   fs::create_directories(a.out);
   const fs::path out(a.out);
   write_log_csv(r, (out / "log.csv").string());
   write_trajectory_csv(r, (out / "trajectory.csv").string());
   std::ofstream(out / "summary.json") << fly.summary().dump(2) << '\n';
-  write_world(fly.world, (out / "world.yaml").string());
-  if (!a.no_plots && fly.world.dim == 2) {
-    make_figure("fly", plot_data(fly.world, r, "top"), out / "top_view.png");
-    make_figure("fly", plot_data(fly.world, r, "timing"), out / "planning_time.png");
-    make_figure("fly", plot_data(fly.world, r, "distance"), out / "distance_to_goal.png");
+  if (fly.world) write_world(*fly.world, (out / "world.yaml").string());
+  if (!a.no_plots) {
+    // 3D: one figure with the top and the side view.
+    make_figure("fly", plot_data(fly, "top"), out / (fly.truth->dim() == 3 ? "views.png" : "top_view.png"));
+    make_figure("fly", plot_data(fly, "timing"), out / "planning_time.png");
+    make_figure("fly", plot_data(fly, "distance"), out / "distance_to_goal.png");
   }
   if (!a.quiet)
     std::printf("%s: %s in %.2f s, path %.1f m, mean %.2f m/s, max %.2f m/s, %llu replans, %llu timeouts, "
@@ -116,15 +156,28 @@ void run_fly(const FlyArgs& a) {
 
 const Registration reg("fly", [](CLI::App& app) {
   auto args = std::make_shared<FlyArgs>();
-  auto* cmd = app.add_subcommand("fly", "fly a simulated mission through a forest (closed loop, range sensor, replanning)");
-  cmd->add_option("world", args->world, "canopy world file (default: a sparse-to-dense forest from --seed)");
-  cmd->add_option("--mission", args->mission, "mission file (default: data/missions/default.yaml)");
+  auto* cmd = app.add_subcommand(
+      "fly", "fly a simulated mission through a forest or a map (closed loop, range sensor, replanning)");
+  cmd->add_option("world", args->world,
+                  "what to fly through: a canopy world, a world generator config (generated at --seed), or any map "
+                  "canopy reads (MPL/JPS YAML, ROS map_server YAML, ROS bag, 3D voxel map); default: a "
+                  "sparse-to-dense 2D forest from --seed");
+  cmd->add_option("--mission", args->mission,
+                  "mission file (default: data/missions/default.yaml, or default3d.yaml for a 3D world or map)");
+  cmd->add_option("--start", args->start, "start position x,y[,z] (default: the world's or map's)");
+  cmd->add_option("--goal", args->goal, "goal position x,y[,z] (default: the world's or map's)");
+  cmd->add_option("--topic", args->topic, "ROS bag maps: the map topic (default: the first map message)");
+  cmd->add_option("--unknown", args->unknown,
+                  "maps: unknown cells in the ground truth: auto | free | occupied (auto: occupied unless the map "
+                  "has no free cell)")
+      ->check(CLI::IsMember({"auto", "free", "occupied"}));
   cmd->add_option("--planner", args->planner, "adaptive | lattice | input-sampling (default: the mission's)")
       ->check(CLI::IsMember({"adaptive", "lattice", "input-sampling"}));
   cmd->add_option("--lattice", args->lattices,
                   "lattice file or build config (built once and cached); repeat for more families");
   cmd->add_option("--vertices", args->vertices, "lattice planner: family member with this many vertices");
-  cmd->add_option("--seed", args->seed, "seed of the default forest");
+  cmd->add_option("--seed", args->seed, "seed of the default forest, or of a generator config (default: the config's)")
+      ->each([args](const std::string&) { args->seed_given = true; });
   cmd->add_option("--budget-ms", args->budget_ms, "planning budget per replan [ms]")->check(CLI::PositiveNumber);
   cmd->add_option("--timing", args->timing, "work (deterministic: collision checks x cost per check) | wall")
       ->check(CLI::IsMember({"work", "wall"}));

@@ -184,30 +184,6 @@ void print_info(const MapData& m, const std::string& path) {
   }
 }
 
-/// The grid as rows of cell values for the figure: top view (3D: any-occupied projection, unknown
-/// where no cell of the column is occupied but some is unknown), subsampled to at most `max_cells`
-/// per axis by taking the "worst" cell of each block (occupied > unknown > free).
-json grid_image(const OccupancyGrid& g, int max_cells) {
-  const int nx = g.size()[0], ny = g.size()[1], nz = g.size()[2];
-  const int step = std::max(1, (std::max(nx, ny) + max_cells - 1) / max_cells);
-  const int mx = (nx + step - 1) / step, my = (ny + step - 1) / step;
-  std::vector<int> img(static_cast<std::size_t>(mx) * my, 0);
-  const auto rank = [](Cell c) { return c == Cell::occupied ? 2 : c == Cell::unknown ? 1 : 0; };
-  for (int k = 0; k < nz; ++k)
-    for (int j = 0; j < ny; ++j)
-      for (int i = 0; i < nx; ++i) {
-        int& v = img[static_cast<std::size_t>(j / step) * mx + i / step];
-        v = std::max(v, rank(g.at({i, j, k})));
-      }
-  json rows = json::array();
-  for (int j = 0; j < my; ++j) {
-    json row = json::array();
-    for (int i = 0; i < mx; ++i) row.push_back(img[static_cast<std::size_t>(j) * mx + i]);
-    rows.push_back(std::move(row));
-  }
-  return json{{"cells", rows}, {"step", step}};
-}
-
 void add_generate(CLI::App& parent) {
   struct Opts {
     std::string config, out;
@@ -234,12 +210,12 @@ void add_generate(CLI::App& parent) {
       json regions = json::array();
       for (const auto& r : w.regions) regions.push_back(json{{"x_min", r.x_min}, {"x_max", r.x_max}, {"stats", stats_json(r.stats)}});
       std::printf("%s\n", json{{"world", o->out}, {"generator", gc.kind}, {"seed", w.seed}, {"trees", w.trees.size()},
-                               {"boxes", w.boxes.size()}, {"regions", regions}}
+                               {"spheres", w.spheres.size()}, {"boxes", w.boxes.size()}, {"regions", regions}}
                               .dump(2)
                               .c_str());
     } else {
-      std::printf("%s: %s world, seed %llu, %zu trees, %zu boxes\n", o->out.c_str(), gc.kind.c_str(),
-                  static_cast<unsigned long long>(w.seed), w.trees.size(), w.boxes.size());
+      std::printf("%s: %s world, seed %llu, %zu trees, %zu spheres, %zu boxes\n", o->out.c_str(), gc.kind.c_str(),
+                  static_cast<unsigned long long>(w.seed), w.trees.size(), w.spheres.size(), w.boxes.size());
       for (const auto& r : w.regions)
         std::printf("  region x in [%.6g, %.6g): %s\n", r.x_min, r.x_max, fmt_stats(r.stats).c_str());
     }

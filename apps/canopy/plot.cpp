@@ -1,5 +1,6 @@
 #include "plot.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fmt/format.h>
@@ -54,6 +55,29 @@ void make_figure(const std::string& script, const nlohmann::json& data, const st
   if (rc != 0 || !fs::exists(png))
     throw Error(fmt::format("figure {}: python ({}) failed (run scripts/setup.sh for matplotlib): {}", png.string(),
                             python_interpreter(), output));
+}
+
+
+nlohmann::json grid_image(const OccupancyGrid& g, int max_cells, int u, int v) {
+  const CellIndex& n = g.size();
+  const int step = std::max(1, (std::max(n[u], n[v]) + max_cells - 1) / max_cells);
+  const int mu = (n[u] + step - 1) / step, mv = (n[v] + step - 1) / step;
+  std::vector<int> img(static_cast<std::size_t>(mu) * mv, 0);
+  const auto rank = [](Cell c) { return c == Cell::occupied ? 2 : c == Cell::unknown ? 1 : 0; };
+  for (int k = 0; k < n[2]; ++k)
+    for (int j = 0; j < n[1]; ++j)
+      for (int i = 0; i < n[0]; ++i) {
+        const CellIndex c{i, j, k};
+        int& x = img[static_cast<std::size_t>(c[v] / step) * mu + c[u] / step];
+        x = std::max(x, rank(g.at(c)));
+      }
+  nlohmann::json rows = nlohmann::json::array();
+  for (int j = 0; j < mv; ++j) {
+    nlohmann::json row = nlohmann::json::array();
+    for (int i = 0; i < mu; ++i) row.push_back(img[static_cast<std::size_t>(j) * mu + i]);
+    rows.push_back(std::move(row));
+  }
+  return nlohmann::json{{"cells", rows}, {"step", step}};
 }
 
 }  // namespace canopy::cli

@@ -70,13 +70,19 @@ def data_dir():
     return _Path(_data_directory())
 
 
-def fly(world=None, *, seed=1, mission=None, planner=None, lattices=None, vertices=0, budget_ms=None,
-        timing=None):
+def fly(world=None, *, seed=None, mission=None, planner=None, lattices=None, vertices=0, budget_ms=None,
+        timing=None, start=None, goal=None, unknown="auto", topic=""):
     """One simulated mission, as `canopy fly` flies it (same mission files, same summary).
 
-    world: a canopy world file (default: the sparse-to-dense default forest from `seed`).
-    mission: a mission file (default: data_dir() / "missions/default.yaml", whose lattices are
-        build configs built once and cached in lattice_cache_dir()).
+    world: what to fly through: a canopy world file, a world generator config (generated at
+        `seed`, else at its own), or any map canopy reads (MPL/JPS YAML, map_server YAML, ROS
+        bag: the map on `topic`, 3D voxel maps); default: the sparse-to-dense default forest
+        from `seed` (1 when not given). start, goal: positions overriding the file's. unknown:
+        a map's unknown cells in the ground truth ('auto': obstacles unless the map has no free
+        cell | 'free' | 'occupied').
+    mission: a mission file (default: data_dir() / "missions/default.yaml", or
+        "missions/default3d.yaml" for a 3D world or map; their lattices are build configs built
+        once and cached in lattice_cache_dir()).
     Overrides of the mission: planner ('adaptive' | 'lattice' | 'input-sampling'), lattices (a
     path or a list of lattice files / build configs, one family each), vertices (the lattice
     planner's member), budget_ms (planning budget per replan [ms]; the replan period grows to
@@ -87,7 +93,6 @@ def fly(world=None, *, seed=1, mission=None, planner=None, lattices=None, vertic
     canopy.InvalidArgument (ValueErrors) with the CLI's messages. The GIL is released while it
     flies.
     """
-    if mission is None:
-        mission = data_dir() / _MARKER
-    return _fly(world, seed=seed, mission=mission, planner=planner, lattices=lattices, vertices=vertices,
-                budget_ms=budget_ms, timing=timing)
+    return _fly(world, seed=seed, mission=mission, data_dir=None if mission is not None else data_dir(), planner=planner,
+                lattices=lattices, vertices=vertices, budget_ms=budget_ms, timing=timing, start=start, goal=goal,
+                unknown=unknown, topic=topic)

@@ -73,11 +73,21 @@ py::dict stats_dict(const PlanStats& s) {
   return d;
 }
 
-FlightPtr fly(const py::object& world, std::uint64_t seed, const py::object& mission, const py::object& planner,
-              const py::object& lattices, std::size_t vertices, const py::object& budget_ms, const py::object& timing) {
+FlightPtr fly(const py::object& world, const py::object& seed, const py::object& mission, const py::object& data_dir,
+              const py::object& planner, const py::object& lattices, std::size_t vertices, const py::object& budget_ms,
+              const py::object& timing, const py::object& start, const py::object& goal, const std::string& unknown,
+              const std::string& topic) {
   FlyJob job;
   if (!world.is_none()) job.world_path = path_of(world);
-  job.seed = seed;
+  if (!seed.is_none()) {
+    job.seed = seed.cast<std::uint64_t>();
+    job.seed_given = true;
+  }
+  if (!data_dir.is_none()) job.data_dir = path_of(data_dir);
+  if (!start.is_none()) job.start = start.cast<std::vector<double>>();
+  if (!goal.is_none()) job.goal = goal.cast<std::vector<double>>();
+  job.unknown = parse_unknown_policy(unknown);
+  job.topic = topic;
   if (!mission.is_none()) job.mission_path = path_of(mission);
   if (!planner.is_none()) job.planner = parse_planner_kind(planner.cast<std::string>());
   if (!lattices.is_none()) {
@@ -308,20 +318,22 @@ released while it plans.)doc");
       .def_property_readonly(
           "trees",
           [](const FlyOutput& f) {
-            py::array_t<double> a({static_cast<py::ssize_t>(f.world.trees.size()), static_cast<py::ssize_t>(3)});
+            static const std::vector<Cylinder> none;
+            const std::vector<Cylinder>& trees = f.world ? f.world->trees : none;
+            py::array_t<double> a({static_cast<py::ssize_t>(trees.size()), static_cast<py::ssize_t>(3)});
             auto w = a.mutable_unchecked<2>();
-            for (std::size_t i = 0; i < f.world.trees.size(); ++i) {
-              const auto& t = f.world.trees[i];
+            for (std::size_t i = 0; i < trees.size(); ++i) {
+              const auto& t = trees[i];
               w(static_cast<py::ssize_t>(i), 0) = t.x;
               w(static_cast<py::ssize_t>(i), 1) = t.y;
               w(static_cast<py::ssize_t>(i), 2) = t.radius;
             }
             return a;
           },
-          "(n, 3) array of the world's trees: x [m], y [m], radius [m]")
+          "(n, 3) array of the world's trees: x [m], y [m], radius [m] (none for a map)")
       .def_property_readonly("bounds",
-                             [](const FlyOutput& f) { return py::make_tuple(to_array(f.world.lower), to_array(f.world.upper)); },
-                             "(lower, upper) corners of the world [m]")
+                             [](const FlyOutput& f) { return py::make_tuple(to_array(f.truth->lower()), to_array(f.truth->upper())); },
+                             "(lower, upper) corners of the world or map [m]")
       .def_property_readonly("world", [](const FlyOutput& f) { return f.world_name; },
                              "the world file, or 'default forest, seed N'")
       .def_property_readonly("mission", [](const FlyOutput& f) { return f.mission_path; }, "the mission file")
@@ -330,10 +342,12 @@ released while it plans.)doc");
                            f.result.mission_time);
       });
 
-  m.def("_fly", &fly, py::arg("world") = py::none(), py::kw_only(), py::arg("seed") = 1,
-        py::arg("mission") = py::none(), py::arg("planner") = py::none(), py::arg("lattices") = py::none(),
-        py::arg("vertices") = 0, py::arg("budget_ms") = py::none(), py::arg("timing") = py::none(),
-        "canopy.fly without the default mission lookup (see canopy.fly)");
+  m.def("_fly", &fly, py::arg("world") = py::none(), py::kw_only(), py::arg("seed") = py::none(),
+        py::arg("mission") = py::none(), py::arg("data_dir") = py::none(), py::arg("planner") = py::none(),
+        py::arg("lattices") = py::none(), py::arg("vertices") = 0, py::arg("budget_ms") = py::none(),
+        py::arg("timing") = py::none(), py::arg("start") = py::none(), py::arg("goal") = py::none(),
+        py::arg("unknown") = "auto", py::arg("topic") = "",
+        "canopy.fly without the data directory lookup (see canopy.fly)");
 }
 
 }  // namespace canopy::python

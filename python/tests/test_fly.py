@@ -89,3 +89,28 @@ def test_fly_errors_are_the_commands(cli, work, inputs, lattice_file):
     assert str(e.value) == expected and e.value.field == "start"
     with pytest.raises(canopy.InvalidArgument):
         canopy.fly(world, mission=mission, planner="rrt")
+
+
+def test_a_map_flies_as_the_command_flies_it(cli, work, inputs):
+    _, mission = inputs
+    # The world above as an MPL map at 0.1 m (canopy world convert), with start and goal.
+    world, _ = inputs
+    grid = work / "world_grid.yaml"
+    cli("world", "convert", world, "-o", grid, check=0)
+    out = work / "fly_map"
+    cli("fly", grid, "--mission", mission, "--start", "2,5", "-o", out, "--no-plots", "-q", check=0)
+    ref = json.loads((out / "summary.json").read_text())
+    f = canopy.fly(grid, mission=mission, start=[2, 5])
+    assert f.success
+    assert f.summary == ref
+    assert f.summary["ground_truth"].startswith("2D grid 260 x 120 at 0.1 m")
+    assert f.summary["unknown"] == "occupied"
+    assert f.trees.shape == (0, 3)
+    np.testing.assert_array_equal(f.bounds[1], [26, 12])
+    for kwargs, args in [({"start": [8, 6.5]}, ["--start", "8,6.5"]), ({"goal": [30, 6]}, ["--goal", "30,6"]),
+                         ({"unknown": "free"}, ["--unknown", "free"])]:
+        target = world if "unknown" in kwargs else grid
+        expected = cli.error("fly", target, "--mission", mission, "-o", out, *args)
+        with pytest.raises(canopy.InvalidArgument) as e:
+            canopy.fly(target, mission=mission, **kwargs)
+        assert str(e.value) == expected

@@ -1,7 +1,8 @@
 """Figures of a `canopy fly` mission: python3 fly.py DATA.json OUT.png.
 
 DATA["figure"] selects the figure:
-  top      -- top view of the world (trees, boxes), the flown trajectory coloured by speed;
+  top      -- top view of the world (trees, spheres, boxes, or a map's cells), the flown trajectory
+              coloured by speed; 3D: a top view above a side view (x-z);
   timing   -- planning time per replan with the budget, and the dispersion of the graph used;
   distance -- distance to the goal over time.
 """
@@ -17,33 +18,78 @@ from matplotlib.patches import Circle, Rectangle  # noqa: E402
 import numpy as np  # noqa: E402
 
 
-def top(data, out):
+def cells_rgba(image):
+    cells = np.array(image["cells"], dtype=float)
+    rgba = np.zeros(cells.shape + (4,))
+    rgba[cells == 2] = (0.15, 0.15, 0.15, 1.0)
+    rgba[cells == 1] = (0.75, 0.75, 0.75, 1.0)
+    return rgba
+
+
+def view(ax, data, u, v, fig, colorbar):
+    """One projection of the world and the flown path: axes u (horizontal), v (vertical)."""
     lo, hi = data["lower"], data["upper"]
-    width = hi[0] - lo[0]
-    height = hi[1] - lo[1]
-    fig, ax = plt.subplots(figsize=(min(16, 2 + width / 6), min(10, 1.5 + height / 6 * 1.1)))
-    for x, y, r in data["trees"]:
-        ax.add_patch(Circle((x, y), r, color="tab:green", alpha=0.8, lw=0))
-    for x0, y0, x1, y1 in data["boxes"]:
-        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="dimgray", alpha=0.8, lw=0))
+    d = data.get("dim", len(lo))
+    image = data.get("image" if v == 1 else "side_image")
+    if image is not None:
+        ax.imshow(cells_rgba(image), origin="lower", extent=[lo[u], hi[u], lo[v], hi[v]], interpolation="nearest",
+                  aspect="auto")
+    for tree in data["trees"]:
+        x, y, r = tree[0], tree[1], tree[2]
+        if v == 1:
+            ax.add_patch(Circle((x, y), r, color="tab:brown" if d == 3 else "tab:green", alpha=0.8, lw=0))
+        else:
+            z0, z1 = max(tree[3], lo[2]), min(tree[4], hi[2])
+            ax.add_patch(Rectangle((x - r, z0), 2 * r, z1 - z0, color="tab:brown", alpha=0.6, lw=0))
+    for sph in data.get("spheres", []):
+        c, r = sph[:d], sph[d]
+        ax.add_patch(Circle((c[u], c[v]), r, color="tab:green", alpha=0.35, lw=0))
+    for b in data["boxes"]:
+        bl, bu = b[:d], b[d:]
+        ax.add_patch(Rectangle((bl[u], bl[v]), bu[u] - bl[u], bu[v] - bl[v], color="dimgray", alpha=0.8, lw=0))
     t = data["traj"]
-    x, y, s = np.array(t["x"]), np.array(t["y"]), np.array(t["speed"])
+    names = ["x", "y", "z"]
+    x, y, s = np.array(t[names[u]]), np.array(t[names[v]]), np.array(t["speed"])
     if len(x) > 1:
         pts = np.stack([x, y], axis=1).reshape(-1, 1, 2)
         segs = np.concatenate([pts[:-1], pts[1:]], axis=1)
         lc = LineCollection(segs, cmap="viridis", linewidths=2.0)
         lc.set_array(0.5 * (s[:-1] + s[1:]))
         ax.add_collection(lc)
-        cb = fig.colorbar(lc, ax=ax, fraction=0.03, pad=0.01)
-        cb.set_label("speed [m/s]")
-    ax.plot(*data["start"], marker="o", color="black", ms=7, label="start")
-    ax.plot(*data["goal"], marker="*", color="red", ms=12, label="goal")
-    ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(lo[1], hi[1])
+        if colorbar:
+            cb = fig.colorbar(lc, ax=ax, fraction=0.03, pad=0.01)
+            cb.set_label("speed [m/s]")
+    ax.plot(data["start"][u], data["start"][v], marker="o", color="black", ms=7, label="start")
+    ax.plot(data["goal"][u], data["goal"][v], marker="*", color="red", ms=12, label="goal")
+    ax.set_xlim(lo[u], hi[u])
+    ax.set_ylim(lo[v], hi[v])
     ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_title(f"{data['planner']}: {data['outcome']}, {len(data['trees'])} trees")
+    ax.set_xlabel(names[u] + " [m]")
+    ax.set_ylabel(names[v] + " [m]")
+
+
+def top(data, out):
+    """Top view (2D: the world); 3D: top view (x-y) above a side view (x-z)."""
+    lo, hi = data["lower"], data["upper"]
+    width = hi[0] - lo[0]
+    height = hi[1] - lo[1]
+    three = data.get("dim", len(lo)) == 3
+    fig_w = min(16, 2 + width / 6)
+    if three:
+        depth = hi[2] - lo[2]
+        fig, axes = plt.subplots(2, 1, figsize=(fig_w, min(12, 2.5 + (height + depth) / 6 * 1.2)),
+                                 gridspec_kw={"height_ratios": [max(height, 1), max(depth, 1)]})
+        view(axes[0], data, 0, 1, fig, True)
+        view(axes[1], data, 0, 2, fig, True)
+        axes[0].set_title("top view")
+        axes[1].set_title("side view")
+        ax = axes[0]
+    else:
+        fig, ax = plt.subplots(figsize=(fig_w, min(10, 1.5 + height / 6 * 1.1)))
+        view(ax, data, 0, 1, fig, True)
+    n = len(data["trees"]) + len(data.get("spheres", [])) + len(data["boxes"])
+    what = f"{n} obstacles" if n else "map"
+    fig.suptitle(f"{data['planner']}: {data['outcome']}, {what}")
     ax.legend(loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.savefig(out, dpi=110)

@@ -9,6 +9,7 @@
 #include "canopy/experiments/data.hpp"
 #include "canopy/experiments/factory.hpp"
 #include "canopy/map/generators.hpp"
+#include "canopy/map/ground_truth.hpp"
 #include "canopy/search/collision.hpp"
 #include "canopy/search/lattice_planner.hpp"
 #include "canopy/search/plan_io.hpp"
@@ -268,16 +269,73 @@ void FlyJob::validate() const {
     throw InvalidArgument(fmt::format("--budget-ms must be positive, got {}", budget_ms));
 }
 
+namespace {
+
+std::string position_text(const VecX& p) {
+  std::string s = "(";
+  for (int i = 0; i < p.size(); ++i) s += fmt::format("{}{:.6g}", i ? ", " : "", p[i]);
+  return s + ")";
+}
+
+/// The world or map of a job, with its name; unknown cells per the job's policy.
+std::shared_ptr<MapData> fly_area(const FlyJob& job, FlyOutput& out) {
+  auto area = std::make_shared<MapData>();
+  if (job.world) {
+    area->world = *job.world;
+    out.world_name = job.world_path.empty() ? "the world" : job.world_path;
+  } else if (job.map) {
+    *area = *job.map;
+    out.world_name = job.world_path.empty() ? (area->world ? "the world" : "the map") : job.world_path;
+  } else if (job.world_path.empty()) {
+    area->world = default_forest(job.seed);
+    out.world_name = fmt::format("default forest, seed {}", job.seed);
+  } else if (is_generator_config(job.world_path)) {
+    GeneratorConfig gc = read_generator_config(job.world_path);
+    if (job.seed_given) gc.forest.seed = gc.field.seed = job.seed;
+    try {
+      area->world = generate(gc);
+    } catch (const InvalidArgument& e) {
+      throw FormatError(job.world_path, "", e.what());
+    }
+    out.world_name = fmt::format("{} (generated, seed {})", job.world_path, area->world->seed);
+  } else {
+    // A world read this way is flown on its exact geometry: the raster is not used.
+    *area = load_map(job.world_path, {.world_resolution = 1.0, .topic = job.topic});
+    out.world_name = job.world_path;
+  }
+  if (!job.topic.empty() && job.world_path.empty())
+    throw InvalidArgument("--topic needs a map file (a ROS bag)");
+  if (area->world) {
+    area->world->validate();
+    if (job.unknown != UnknownPolicy::automatic)
+      throw InvalidArgument(fmt::format("--unknown: {} is a canopy world (exact obstacles, no unknown cells)", out.world_name));
+    area->start = area->world->start;
+    area->goal = area->world->goal;
+  } else if (auto note = apply_unknown_policy(area->grid, job.unknown, out.world_name)) {
+    out.notes.push_back(*note);
+  }
+  return area;
+}
+
+}  // namespace
+
 FlyOutput run_fly(const FlyJob& job, LatticeProvider& lattices) {
   job.validate();
   FlyOutput out;
   out.seed = job.seed;
-  // The mission (the data directory's default one when none is given).
+  const std::shared_ptr<MapData> area = fly_area(job, out);
+  const int dim = area->world ? area->world->dim : area->grid.dim();
+  const std::string what = area->world ? "world" : "map";
+  if (area->world) out.seed = area->world->seed;
+  // The mission (the data directory's default one of this dimension when none is given).
   if (job.mission) {
     out.mission = *job.mission;
     out.mission_path = job.mission->source;
   } else {
-    out.mission_path = job.mission_path.empty() ? data_file("missions/default.yaml").string() : job.mission_path;
+    const std::string relative = dim == 3 ? "missions/default3d.yaml" : "missions/default.yaml";
+    out.mission_path = !job.mission_path.empty() ? job.mission_path
+                       : job.data_dir.empty()    ? data_file(relative).string()
+                                                 : (fs::path(job.data_dir) / relative).string();
     out.mission = read_mission_file(out.mission_path);
   }
   MissionFile& mf = out.mission;
@@ -291,29 +349,42 @@ FlyOutput run_fly(const FlyJob& job, LatticeProvider& lattices) {
   }
   if (job.timing) mf.sim.mission.timing = *job.timing;
   if (spec.lattices.empty()) throw FormatError(out.mission_path, "lattices", "no lattice given (--lattice or lattices:)");
+  mf.sim.validate(dim);
 
-  if (job.world) {
-    out.world = *job.world;
-    out.world_name = job.world_path.empty() ? "the world" : job.world_path;
-  } else if (!job.world_path.empty()) {
-    out.world = read_world(job.world_path);
-    out.world_name = job.world_path;
-  } else {
-    out.world = default_forest(job.seed);
-    out.world_name = fmt::format("default forest, seed {}", job.seed);
-  }
-  if (!out.world.start || !out.world.goal)
-    throw FormatError(out.world_name, "start", "the world needs a start and a goal to fly");
+  // Start and goal: the job's, else the world's or map's; the start must be free at the
+  // robot radius, the goal inside the bounds (a goal near an obstacle is the mission's
+  // business: success is reaching the goal ball).
+  const std::optional<VecX> start = job.start ? position_from_numbers(*job.start, dim, "--start") : area->start;
+  const std::optional<VecX> goal = job.goal ? position_from_numbers(*job.goal, dim, "--goal") : area->goal;
+  if (!start || !goal)
+    throw FormatError(out.world_name, !start ? "start" : "goal",
+                      fmt::format("the {} needs a start and a goal to fly (or --start and --goal)", what));
+  const std::shared_ptr<const GroundTruth> truth = make_ground_truth(*area, mf.sim.map_resolution);
+  const double radius = mf.sim.mission.robot_radius;
+  if (truth->collides(*start, radius))
+    throw InvalidArgument(fmt::format("{}start {} collides with the {} at robot radius {} m (in or near an obstacle, or "
+                                      "outside its bounds)",
+                                      job.start ? "--" : "", position_text(*start), what, radius));
+  for (int k = 0; k < dim; ++k)
+    if (!((*goal)[k] >= truth->lower()[k] && (*goal)[k] <= truth->upper()[k]))
+      throw InvalidArgument(fmt::format("{}goal {} is outside the {}'s bounds {} - {}", job.goal ? "--" : "",
+                                        position_text(*goal), what, position_text(truth->lower()),
+                                        position_text(truth->upper())));
 
-  check_planner_dimension(spec, lattices, out.world.dim);
+  check_planner_dimension(spec, lattices, dim);
   const std::unique_ptr<Planner> planner = make_planner(spec, lattices);
-  out.result = simulate(out.world, *planner, mf.sim);
+  out.result = simulate(*truth, *planner, mf.sim, *start, *goal);
+  out.truth = truth;
+  if (area->world) out.world = std::move(area->world);
+  else out.map = area;
   return out;
 }
 
 json FlyOutput::summary() const {
   json s = json::parse(summary_json(result));
   s["world"] = world_name;
+  if (truth) s["ground_truth"] = truth->describe();
+  if (map) s["unknown"] = map->grid.policy().unknown_is_occupied ? "occupied" : "free";
   s["mission"] = mission_path;
   s["lattices"] = mission.planner.lattices;
   s["timing"] = to_string(mission.sim.mission.timing);

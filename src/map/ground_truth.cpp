@@ -183,4 +183,9 @@ std::string GridGroundTruth::describe() const {
                      100.0 * raster_.occupied_fraction(), options_.unknown_is_occupied ? "occupied" : "free");
 }
 
+std::unique_ptr<GroundTruth> make_ground_truth(const MapData& map, double world_resolution) {
+  if (map.world) return std::make_unique<WorldGroundTruth>(*map.world, world_resolution);
+  return std::make_unique<GridGroundTruth>(map.grid, GridTruthOptions{map.grid.policy().unknown_is_occupied});
+}
+
 }  // namespace canopy

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <string>
 
@@ -176,6 +178,101 @@ TEST(RunFly, AMissionFromMemoryFlies) {
   EXPECT_THROW(run_fly(bad, lattices), FormatError);
   bad.budget_ms = -1;
   EXPECT_THROW(run_fly(bad, lattices), InvalidArgument);
+}
+
+/// Exhaustive: the distance from p to the nearest blocked cell box of g (unknown blocked).
+double distance_to_blocked(const OccupancyGrid& g, const VecX& p) {
+  double best = kInf;
+  for (std::size_t i = 0; i < g.num_cells(); ++i) {
+    if (static_cast<Cell>(g.cells()[i]) == Cell::free) continue;
+    const VecX c = g.cell_center(g.unlinear(i));
+    double s = 0;
+    for (int a = 0; a < g.dim(); ++a) {
+      const double e = std::max(0.0, std::abs(p[a] - c[a]) - g.resolution() / 2);
+      s += e * e;
+    }
+    best = std::min(best, s);
+  }
+  return std::sqrt(best);
+}
+
+TEST(RunFly, AMapMissionFlies) {
+  // 20 m x 10 m at 0.1 m: two walls to weave through and an unknown patch (an obstacle of the
+  // ground truth), start and goal from the map.
+  auto md = std::make_shared<MapData>();
+  md->grid = OccupancyGrid(2, v2(0, 0), 0.1, {200, 100, 1});
+  for (int j = 0; j < 60; ++j)
+    for (int i = 60; i < 64; ++i) md->grid.set({i, j, 0}, Cell::occupied);
+  for (int j = 40; j < 100; ++j)
+    for (int i = 120; i < 124; ++i) md->grid.set({i, j, 0}, Cell::occupied);
+  for (int j = 75; j < 85; ++j)
+    for (int i = 30; i < 40; ++i) md->grid.set({i, j, 0}, Cell::unknown);
+  md->start = v2(2, 5);
+  md->goal = v2(18, 5);
+  FlyJob job;
+  job.map = md;
+  MissionFile mission;
+  mission.planner.kind = PlannerKind::lattice;
+  mission.planner.lattices = {CANOPY_SOURCE_DIR "/data/lattices/test2d.yaml"};
+  mission.planner.vertices = 32;
+  mission.sim.max_time = 60;
+  mission.sim.mission.robot_radius = 0.25;
+  job.mission = mission;
+  job.budget_ms = 200;
+  LatticeProvider lattices(CANOPY_BINARY_DIR "/lattice-cache");
+  const FlyOutput f = run_fly(job, lattices);
+  ASSERT_EQ(f.result.outcome, MissionOutcome::success) << f.result.message;
+  EXPECT_FALSE(f.world);
+  ASSERT_TRUE(f.map && f.truth);
+  EXPECT_EQ(f.summary()["unknown"], "occupied");
+  EXPECT_EQ(f.summary()["world"], "the map");
+  // Independently of the simulator: every flown sample keeps the robot radius from every
+  // blocked cell box (samples 0.05 s apart at <= 3 m/s: 0.15 m, so a 0.08 m margin covers the
+  // stretch between two samples).
+  double nearest = kInf;
+  for (const auto& s : f.result.trajectory) nearest = std::min(nearest, distance_to_blocked(md->grid, s.state.pos()));
+  EXPECT_GE(nearest, 0.25 + 0.08);
+  EXPECT_NEAR(f.result.min_clearance + 0.25, nearest, 0.15);  // the simulator's own, on a denser sampling
+
+  // A start and a goal from the job replace the map's.
+  FlyJob moved = job;
+  moved.start = std::vector<double>{2, 8};
+  moved.goal = std::vector<double>{17, 2};
+  const FlyOutput g = run_fly(moved, lattices);
+  EXPECT_EQ(g.result.start, v2(2, 8));
+  EXPECT_EQ(g.result.goal, v2(17, 2));
+
+  // Bad starts and goals are input errors, named as the CLI names them.
+  FlyJob bad = job;
+  bad.start = std::vector<double>{6.2, 2};  // in the first wall
+  EXPECT_THROW(
+      {
+        try {
+          run_fly(bad, lattices);
+        } catch (const InvalidArgument& e) {
+          EXPECT_NE(std::string(e.what()).find("--start (6.2, 2) collides with the map at robot radius 0.25 m"),
+                    std::string::npos)
+              << e.what();
+          throw;
+        }
+      },
+      InvalidArgument);
+  bad.start = std::vector<double>{3.5, 8};  // the unknown patch is an obstacle
+  EXPECT_THROW(run_fly(bad, lattices), InvalidArgument);
+  bad.start = std::vector<double>{-1, 5};  // outside
+  EXPECT_THROW(run_fly(bad, lattices), InvalidArgument);
+  bad.start.reset();
+  bad.goal = std::vector<double>{25, 5};
+  EXPECT_THROW(run_fly(bad, lattices), InvalidArgument);
+  bad.goal = std::vector<double>{18, 5, 1};  // a 3D goal on a 2D map
+  EXPECT_THROW(run_fly(bad, lattices), InvalidArgument);
+  FlyJob world_job;  // --unknown means nothing for a world
+  world_job.world = World{};
+  world_job.world->lower = v2(0, 0);
+  world_job.world->upper = v2(10, 10);
+  world_job.unknown = UnknownPolicy::free;
+  world_job.mission = mission;
+  EXPECT_THROW(run_fly(world_job, lattices), InvalidArgument);
 }
 
 }  // namespace

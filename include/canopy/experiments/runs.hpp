@@ -14,6 +14,7 @@
 
 #include "canopy/experiments/lattice_provider.hpp"
 #include "canopy/lattice/lattice.hpp"
+#include "canopy/map/ground_truth.hpp"
 #include "canopy/map/io.hpp"
 #include "canopy/map/world.hpp"
 #include "canopy/search/heuristic.hpp"
@@ -134,14 +135,27 @@ World default_forest(std::uint64_t seed);
 
 /// One simulated mission, as `canopy fly` takes it.
 struct FlyJob {
-  /// The world: `world` when set, else the file `world_path`, else default_forest(seed).
+  /// What to fly through: `world` when set; else `map` (from memory: a canopy world in
+  /// map->world, or a grid with optional start and goal); else the file `world_path`: a canopy
+  /// world, a world generator config (generated at `seed` when `seed_given`, else at its own
+  /// seed), or any map load_map reads (a ROS bag's map on `topic`); else default_forest(seed).
+  /// Worlds fly on their exact geometry, maps on their cells (GroundTruth, map/ground_truth.hpp).
   std::optional<World> world;
+  std::shared_ptr<const MapData> map;
   std::string world_path;
+  std::string topic;
   std::uint64_t seed = 1;
+  bool seed_given = false;
+  /// Maps: whether unknown cells are obstacles of the ground truth (auto: yes, unless the map
+  /// has no free cell). Worlds have none (anything but auto is an error).
+  UnknownPolicy unknown = UnknownPolicy::automatic;
+  /// Start and goal positions (d numbers each); unset: the world's or the map's.
+  std::optional<std::vector<double>> start, goal;
   /// The mission: `mission` when set, else the file `mission_path`, else the data
-  /// directory's missions/default.yaml.
+  /// directory's missions/default.yaml (missions/default3d.yaml for a 3D world or map).
   std::optional<MissionFile> mission;
   std::string mission_path;
+  std::string data_dir;  ///< where the default missions are (empty: data_directory())
   // Overrides of the mission (unset / empty / 0: the mission's).
   std::optional<PlannerKind> planner;
   std::vector<std::string> lattices;  ///< lattice files or build configs, one family each
@@ -157,17 +171,21 @@ struct FlyOutput {
   SimResult result;
   MissionFile mission;       ///< as flown (overrides applied)
   std::string mission_path;  ///< "" for a mission from memory
-  World world;
-  std::string world_name;    ///< the world file, or "default forest, seed N"
+  std::optional<World> world;  ///< the world flown through (unset for a map)
+  std::shared_ptr<const MapData> map;  ///< the map flown through (unset for a world)
+  std::shared_ptr<const GroundTruth> truth;  ///< what the simulator checked against
+  std::string world_name;    ///< the world or map file, "default forest, seed N", or "FILE (generated, seed N)"
+  std::vector<std::string> notes;  ///< for the user (e.g. that unknown cells were treated as free)
   std::uint64_t seed = 1;
   /// summary.json (docs/formats.md, "Mission logs"): summary_json() of the result plus the
-  /// world, mission, lattices, timing, budget, replan period and seed.
+  /// world, its ground truth, mission, lattices, timing, budget, replan period and seed.
   nlohmann::json summary() const;
 };
 
-/// Resolves the mission and the world, builds the planner (make_planner), flies. Throws
-/// FormatError / InvalidArgument (the CLI's messages) for unusable input; a mission that
-/// fails is a result (its outcome), not an exception.
+/// Resolves the world or map and the mission, builds the planner (make_planner), flies.
+/// Throws FormatError / InvalidArgument (the CLI's messages) for unusable input: among them a
+/// start that collides with the ground truth at the robot radius or a goal outside its bounds;
+/// a mission that fails is a result (its outcome), not an exception.
 FlyOutput run_fly(const FlyJob& job, LatticeProvider& lattices);
 
 }  // namespace canopy

@@ -8,9 +8,11 @@
 /// rasterisation (a cell is occupied when an obstacle touches it), for a grid the map itself.
 /// The simulated known map has that grid's geometry.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "canopy/map/io.hpp"
 #include "canopy/map/occupancy_grid.hpp"
 #include "canopy/map/world.hpp"
 
@@ -110,5 +112,10 @@ class GridGroundTruth final : public GroundTruth {
   std::vector<float> edt_;  // squared distance between cell centres to the nearest blocked centre [cells^2]
   bool any_blocked_ = false;
 };
+
+/// The ground truth of a loaded map: a canopy world's exact geometry (its sensor grid at
+/// `world_resolution`), otherwise the grid, its unknown cells counted by the grid's policy
+/// (`unknown_is_occupied`).
+std::unique_ptr<GroundTruth> make_ground_truth(const MapData& map, double world_resolution);
 
 }  // namespace canopy
