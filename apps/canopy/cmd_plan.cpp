@@ -51,6 +51,7 @@ struct PlanOpts {
   bool eager = false;
   bool lazy = false;
   bool dense_check = false;
+  bool no_obstacle_heuristic = false;
   // baseline
   std::string control = "jerk";
   double u_max = 2.0, dt = 1.0;
@@ -77,6 +78,7 @@ PlanJob plan_job(const PlanOpts& o) {
   job.heuristic = parse_heuristic_kind(o.heuristic);
   job.check = o.lazy && !o.eager ? CheckMode::lazy : CheckMode::planner_default;
   job.dense_check = o.dense_check;
+  job.obstacle_heuristic = !o.no_obstacle_heuristic;
   if (job.planner == PlannerKind::input_sampling) job.baseline.control = parse_control_kind(o.control);
   job.baseline.grid = BaselineSpec{o.levels, o.u_max, o.dt};
   job.baseline.vmax = o.vmax;
@@ -204,6 +206,8 @@ const Registration reg_plan("plan", [](CLI::App& app) {
       ->capture_default_str();
   c->add_option("--epsilon", o->epsilon, "weighted A* inflation (>= 1)")->capture_default_str();
   c->add_option("--heuristic", o->heuristic, "distance | min_time")->capture_default_str();
+  c->add_flag("--no-obstacle-heuristic", o->no_obstacle_heuristic,
+              "leave out the obstacle-aware distance-field heuristic (the free-space bound only)");
   c->add_flag("--dense-check", o->dense_check,
               "collision-check edges by dense sampling (default: sphere tracing on the map's clearance field; same guarantee, fewer queries)");
   c->add_flag("--lazy", o->lazy, "lazy collision checking (an edge when its end state is popped; default: eager, every improving edge)");

@@ -23,13 +23,16 @@ LatticePlannerOptions lattice_planner_options(const PlannerSpec& spec) {
   LatticePlannerOptions o;
   if (spec.check == CheckMode::eager) o.lazy = false;
   if (spec.check == CheckMode::lazy) o.lazy = true;
+  o.epsilon = spec.epsilon;
   return o;
 }
 
 InputSamplingOptions baseline_planner_options(const PlannerSpec& spec, LatticeProvider& lattices) {
   need_lattices(spec);
   const auto lat = lattices.get(spec.lattices.front());
-  return baseline_options(lat->params.dynamics, lat->params.rho, spec.baseline);
+  InputSamplingOptions o = baseline_options(lat->params.dynamics, lat->params.rho, spec.baseline);
+  o.epsilon = spec.epsilon;
+  return o;
 }
 
 std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, LatticeProvider& lattices) {

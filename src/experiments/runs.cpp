@@ -1,5 +1,7 @@
 #include "canopy/experiments/runs.hpp"
 
+#include "canopy/search/heuristic.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -208,6 +210,8 @@ PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices) {
   PlanRequest req;
   req.map = map.get();
   if (!job.dense_check) req.clearance = &field;
+  const OccupancyGrid forbidden = job.obstacle_heuristic ? forbidden_map(md.grid, job.robot_radius) : OccupancyGrid();
+  if (job.obstacle_heuristic) req.forbidden = &forbidden;
   req.start = out.start;
   req.goal.position = out.goal;
   req.goal.tolerance = job.goal_tolerance;
@@ -240,6 +244,7 @@ PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices) {
   j["options"]["lazy"] = job.planner == PlannerKind::lattice && job.check == CheckMode::lazy;
   j["options"]["heuristic"] = to_string(job.heuristic);
   j["options"]["collision"] = job.dense_check ? "dense" : "traced";
+  j["options"]["obstacle_heuristic"] = job.obstacle_heuristic;
   return out;
 }
 

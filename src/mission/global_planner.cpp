@@ -354,9 +354,21 @@ GlobalPath GlobalPlanner::plan(const OccupancyGrid& known, const VecX& from, con
   g.blocked[g.linear(s)] = 0;
   const auto t = nearest_free(g, coarse_cell(known, opt_.resolution, goal, g.size));
   if (!t) return out;
-  const GridPath p = grid_search(g, s, *t, opt_.algorithm);
+  GridPath p = grid_search(g, s, *t, opt_.algorithm);
   out.expansions = p.expansions;
-  if (!p.found) return out;
+  if (!p.found) {
+    // The robot may sit in a pocket that the coarse, grown map closes (it got there on the
+    // fine map): free the coarse cells within two cells of it and try once more.
+    for (int dz = (g.dim == 3 ? -2 : 0); dz <= (g.dim == 3 ? 2 : 0); ++dz)
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const CellIndex c{s[0] + dx, s[1] + dy, s[2] + dz};
+          if (g.in_bounds(c)) g.blocked[g.linear(c)] = 0;
+        }
+    p = grid_search(g, s, *t, opt_.algorithm);
+    out.expansions += p.expansions;
+    if (!p.found) return out;
+  }
   out.found = true;
   const bool goal_moved = *t != coarse_cell(known, opt_.resolution, goal, g.size);
   for (const auto& c : p.cells) {

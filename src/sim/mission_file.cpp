@@ -94,7 +94,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
                 "input_sampling", "lazy", "description", "objective", "cruise_fraction", "shot_radius",
                 "unfinished_penalty", "stop_at_goal", "stop_speed", "progress_window", "progress_min",
-                "braking_target", "obstacle_heuristic"});
+                "braking_target", "obstacle_heuristic", "epsilon"});
   MissionConfig& mc = m.sim.mission;
   PlannerSpec& ps = m.planner;
   if (auto n = root["planner"]) {
@@ -218,6 +218,9 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
     } catch (const InvalidArgument& e) {
       throw FormatError(source, "input_sampling", e.what());
     }
+  }
+  if (auto n = root["epsilon"]) {
+    ps.epsilon = r.number(n, "epsilon", 1, false);
   }
   if (auto n = root["lazy"]) {
     try {

@@ -136,5 +136,23 @@ TEST(GlobalPlanner, PlansAroundKnownObstaclesAndThroughUnknown) {
   EXPECT_GT((p.waypoints.back() - goal).norm(), 0.4);
 }
 
+TEST(GlobalPlanner, EscapesAPocketTheCoarseMapCloses) {
+  // A ring of occupied fine cells 0.3 m around the robot, open on one side by one fine cell:
+  // on the 0.25 m coarse grid the gap closes (a coarse cell is blocked when any fine cell is),
+  // so the robot seems walled in; the planner frees the coarse cells around the robot once.
+  OccupancyGrid known(2, VecX::Zero(2), 0.1, {200, 100, 1}, Cell::free);
+  VecX from(2), goal(2);
+  from << 5.05, 5.05;
+  goal << 19, 5;
+  for (int i = 47; i <= 53; ++i)
+    for (int j = 47; j <= 53; ++j)
+      if ((i == 47 || i == 53 || j == 47 || j == 53) && !(i == 53 && j == 50)) known.set({i, j, 0}, Cell::occupied);
+  GlobalPlanner gp;
+  const GlobalPath p = gp.plan(known, from, goal);
+  ASSERT_TRUE(p.found);
+  EXPECT_EQ(p.waypoints.front(), from);
+  EXPECT_EQ(p.waypoints.back(), goal);
+}
+
 }  // namespace
 }  // namespace canopy

@@ -86,6 +86,7 @@ struct PlanJob {
   HeuristicKind heuristic = HeuristicKind::min_time;
   CheckMode check = CheckMode::planner_default;  ///< lattice planner: eager (default) or lazy
   bool dense_check = false;     ///< dense sampling instead of sphere tracing on the clearance field
+  bool obstacle_heuristic = true;  ///< add the distance-field heuristic over the forbidden map
   PlanBaseline baseline;
   bool record_visited = false;  ///< keep the expanded states' positions (PlanOutput::visited)
 

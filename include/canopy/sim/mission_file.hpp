@@ -28,6 +28,7 @@
 ///              memory: 12, speedup_streak: 10}
 ///   input_sampling: {u_max: 2, levels: 1, dt: 1.0}   # the baseline (u_max capped at amax / dt)
 ///   lazy: true                   # lazy collision checking in the lattice planners (default: theirs)
+///   epsilon: 1.0                 # weighted A* of every planner (lattice planners and the baseline)
 ///
 /// Every key is optional (defaults as above); unknown keys are rejected.
 #include <string>
@@ -57,6 +58,9 @@ struct PlannerSpec {
   AdaptiveParams adaptive;
   BaselineSpec baseline;              ///< the input-sampling planner (limits and rho from the first lattice)
   CheckMode check = CheckMode::planner_default;
+  /// Weighted A* (f = g + epsilon h) of every planner of the spec, the lattice planners and the
+  /// baseline alike (>= 1; 1 is optimal).
+  double epsilon = 1.0;
 };
 
 struct MissionFile {
