@@ -1,11 +1,12 @@
-# default 2D forest lattice: q = 3, pmax 4 m, vmax 5 m/s, amax 3 m/s^2, rho 10, tiled, both_ways
+# default 2D forest lattice: q = 3, pmax 4 m, vmax 5 m/s, amax 3 m/s^2, rho 50, tiled, both_ways
 # canopy lattice build data/lattices/forest2d.yaml -o forest2d.lattice   (docs/formats.md, "Lattice build config (YAML)")
-description: "default 2D forest lattice: q = 3, pmax 4 m, vmax 5 m/s, amax 3 m/s^2, rho 10, tiled, both_ways, cruise seeds, reduced control set"
+description: "default 2D forest lattice: q = 3, pmax 4 m, vmax 5 m/s, amax 3 m/s^2, rho 50, tiled, both_ways, cruise seeds, reduced control set"
 dim: 2
 order: 3
 vmax: 5
 amax: 3
-rho: 10
+rho: 50            # time weight (was 10): at 10 the effort of swerving at speed outweighs slowing down, and
+                   # the receding horizon turned that into stops before single trunks (docs/results.md)
 max_duration: 20
 pmax: 4
 tiled: true

@@ -5,7 +5,8 @@ dim: 2
 order: 3
 vmax: 3
 amax: 1.8
-rho: 10
+rho: 50            # time weight (was 10): at 10 the effort of swerving at speed outweighs slowing down, and
+                   # the receding horizon turned that into stops before single trunks (docs/results.md)
 max_duration: 20
 pmax: 4
 tiled: true

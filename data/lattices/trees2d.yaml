@@ -1,14 +1,15 @@
-# dense-clutter 2D lattice: q = 3, vmax 2 m/s, amax 1.2 m/s^2, pmax 2 m (4 m tiles), rho 10
+# dense-clutter 2D lattice: q = 3, vmax 2 m/s, amax 1.2 m/s^2, pmax 2 m (4 m tiles), rho 50
 # For maps whose gaps are about a metre once inflated, like the authors' forest map
 # (trees_dispersion_0.6.yaml at robot radius 0.3): the fast forest2d family (vmax 5, 8 m tiles)
 # cannot thread them (docs/results.md, "Plans on the authors' maps").
 # canopy lattice build data/lattices/trees2d.yaml -o trees2d.lattice   (docs/formats.md, "Lattice build config (YAML)")
-description: "dense-clutter 2D lattice: q = 3, vmax 2 m/s, amax 1.2 m/s^2, pmax 2 m (4 m tiles), rho 10, cruise seeds, reduced control set"
+description: "dense-clutter 2D lattice: q = 3, vmax 2 m/s, amax 1.2 m/s^2, pmax 2 m (4 m tiles), rho 50, cruise seeds, reduced control set"
 dim: 2
 order: 3
 vmax: 2
 amax: 1.2
-rho: 10
+rho: 50            # time weight (was 10): at 10 the effort of swerving at speed outweighs slowing down, and
+                   # the receding horizon turned that into stops before single trunks (docs/results.md)
 max_duration: 20
 pmax: 2
 tiled: true
