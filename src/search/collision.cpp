@@ -69,6 +69,88 @@ bool CollisionChecker::segment_free_traced(const OccupancyGrid& map, const PolyS
   }
 }
 
+bool CollisionChecker::piece_free_traced(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset,
+                                         double speed, double t0, double t1, std::uint64_t& checks) const {
+  VecX p(seg.dim());
+  eval_position(seg, t1, offset, p);
+  ++checks;
+  if (field_->radius(p) < 0) return false;
+  if (!(t1 > t0) || !(speed > 0)) return true;
+  const double step_t = collision_step(map.resolution(), opt_) / speed;
+  double t = t0;
+  while (true) {
+    eval_position(seg, t, offset, p);
+    ++checks;
+    const double r = field_->radius(p);
+    if (r < 0) return false;
+    t += std::max(r / speed, step_t);
+    if (t >= t1) return true;
+  }
+}
+
+SegmentBounds bound_segment(const PolySegment& seg, double speed) {
+  SegmentBounds b;
+  const double T = seg.duration();
+  const VecX zero = VecX::Zero(seg.dim());
+  VecX p(seg.dim()), c(seg.dim());
+  constexpr int kSamples = 16;
+  for (int k = 0; k < SegmentBounds::kNodes; ++k) {
+    const int level = k == 0 ? 0 : (k < 3 ? 1 : 2);
+    const int first = (1 << level) - 1, pieces = 1 << level;
+    const double t0 = T * (k - first) / pieces, t1 = T * (k - first + 1) / pieces;
+    eval_position(seg, 0.5 * (t0 + t1), zero, c);
+    double r = 0;
+    for (int s = 0; s <= kSamples; ++s) {
+      eval_position(seg, t0 + (t1 - t0) * s / kSamples, zero, p);
+      double d2 = 0;  // explicit loop: Eigen's vectorised norm trips g++ 12's -Warray-bounds
+      for (int i = 0; i < seg.dim(); ++i) d2 += (p[i] - c[i]) * (p[i] - c[i]);
+      r = std::max(r, std::sqrt(d2));
+    }
+    r += speed * (t1 - t0) / kSamples / 2;  // any point lies within this of a sample
+    for (int i = 0; i < seg.dim(); ++i) b.center[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] = static_cast<float>(c[i]);
+    b.radius[static_cast<std::size_t>(k)] = static_cast<float>(r * (1 + 1e-6) + 1e-6);  // rounded outwards
+  }
+  return b;
+}
+
+bool CollisionChecker::segment_free(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset, double speed,
+                                    const SegmentBounds& b, std::uint64_t& checks) const {
+  if (field_ == nullptr) return segment_free(map, seg, offset, speed, checks);
+  const double T = seg.duration();
+  const int d = seg.dim();
+  VecX c(d);
+  // Depth-first over the tree; the leaves (quarters) are sphere-traced.
+  struct Item {
+    int node;
+    double t0, t1;
+  };
+  // The end first: an edge that runs into an obstacle most often ends in it.
+  VecX e(d);
+  eval_position(seg, T, offset, e);
+  ++checks;
+  if (field_->radius(e) < 0) return false;
+  std::array<Item, SegmentBounds::kNodes> stack{};
+  int top = 0;
+  stack[top++] = {0, 0.0, T};
+  while (top > 0) {
+    const Item it = stack[--top];
+    const auto k = static_cast<std::size_t>(it.node);
+    for (int i = 0; i < d; ++i) c[i] = static_cast<double>(b.center[k][static_cast<std::size_t>(i)]) + offset[i];
+    ++checks;
+    const double r = field_->radius(c);
+    if (r < 0) return false;  // the centre is a point of the curve
+    if (r >= static_cast<double>(b.radius[k])) continue;
+    if (it.node >= 3) {
+      if (!piece_free_traced(map, seg, offset, speed, it.t0, it.t1, checks)) return false;
+      continue;
+    }
+    const double tm = 0.5 * (it.t0 + it.t1);
+    stack[top++] = {2 * it.node + 2, tm, it.t1};
+    stack[top++] = {2 * it.node + 1, it.t0, tm};
+  }
+  return true;
+}
+
 std::uint64_t CollisionChecker::samples(const OccupancyGrid& map, const PolySegment& seg, double speed) const {
   const double step = collision_step(map.resolution(), opt_);
   const double T = seg.duration();

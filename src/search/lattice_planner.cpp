@@ -35,6 +35,7 @@ class LatticeSpace {
 
   const LatticeGraph* g = nullptr;
   const std::vector<float>* edge_speed = nullptr;
+  const std::vector<SegmentBounds>* edge_bounds = nullptr;
   const std::vector<StartEdge>* start_edges = nullptr;
   const CollisionChecker* checker = nullptr;
   const OccupancyGrid* map = nullptr;
@@ -77,7 +78,8 @@ class LatticeSpace {
       const Payload child{le.to, {p.tile[0] + le.tile[0], p.tile[1] + le.tile[1], p.tile[2] + le.tile[2]}};
       const std::size_t eid = base + k;
       auto check = [&] {
-        return checker->segment_free(*map, g->segment(eid), off, (*edge_speed)[eid], st.collision_checks);
+        return checker->segment_free(*map, g->segment(eid), off, (*edge_speed)[eid], (*edge_bounds)[eid],
+                                     st.collision_checks);
       };
       if (!offer(key(child), child, static_cast<std::uint32_t>(eid), le.cost, check)) return false;
     }
@@ -89,7 +91,8 @@ class LatticeSpace {
       const StartEdge& se = (*start_edges)[eid & kIdMask];
       return checker->segment_free(*map, se.segment, anchor, se.speed, st.collision_checks);
     }
-    return checker->segment_free(*map, g->segment(eid), offset(parent), (*edge_speed)[eid], st.collision_checks);
+    return checker->segment_free(*map, g->segment(eid), offset(parent), (*edge_speed)[eid], (*edge_bounds)[eid],
+                                 st.collision_checks);
   }
 
   void append(const Payload& parent, std::uint32_t eid, Trajectory& out) const {
@@ -109,6 +112,7 @@ struct LatticePlanner::Impl {
   BvpSolver solver;
   CostBound start_bound;          ///< prunes the start's online BVPs (rigorous)
   std::vector<float> edge_speed;  ///< speed bound of each CSR edge's polynomial
+  std::vector<SegmentBounds> edge_bounds;  ///< bounding-sphere tree of each CSR edge (cheap checks)
   // per-query workspace, reused
   AStarCore<LatticeSpace> core;
   LatticeSpace space;
@@ -134,9 +138,13 @@ LatticePlanner::LatticePlanner(LatticeGraphPtr graph, LatticePlannerOptions opti
   impl_ = std::make_unique<Impl>(*graph_);
   auto& speed = impl_->edge_speed;
   speed.resize(graph_->num_edges());
+  auto& bounds = impl_->edge_bounds;
+  bounds.resize(graph_->num_edges());
   tbb::parallel_for(std::size_t{0}, graph_->num_edges(), [&](std::size_t e) {
     // round up so the float never under-estimates the bound
-    speed[e] = static_cast<float>(speed_bound(graph_->segment(e)) * (1 + 1e-6) + 1e-9);
+    const double sb = speed_bound(graph_->segment(e)) * (1 + 1e-6) + 1e-9;
+    speed[e] = static_cast<float>(sb);
+    bounds[e] = bound_segment(graph_->segment(e), static_cast<double>(speed[e]));
   });
 }
 
@@ -245,6 +253,7 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
   LatticeSpace& sp = im.space;
   sp.g = &g;
   sp.edge_speed = &im.edge_speed;
+  sp.edge_bounds = &im.edge_bounds;
   sp.start_edges = &im.start_edges;
   sp.checker = &checker;
   sp.map = req.map;

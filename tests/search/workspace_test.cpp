@@ -175,3 +175,53 @@ TEST(CollisionChecker, SphereTracingIsConservativeAndCheaper) {
   EXPECT_GT(agree, trials * 9 / 10);
   EXPECT_LT(traced_checks * 3, dense_checks) << traced_checks << " vs " << dense_checks;  // fewer queries
 }
+
+TEST(CollisionChecker, BoundingSpheresAreConservativeAndCheaperThanTracing) {
+  // The same seeded maps and segments: whenever the bounding-sphere check accepts a segment,
+  // the exact distance from the curve to every blocked raw cell is at least the robot radius;
+  // it agrees with sphere tracing almost always and asks fewer point queries.
+  std::mt19937_64 rng(29);
+  OccupancyGrid raw(2, VecX::Zero(2), 0.1, {60, 60, 1});
+  std::uniform_int_distribution<int> c(0, 59);
+  for (int k = 0; k < 15; ++k) raw.set({c(rng), c(rng), 0}, Cell::occupied);
+  const double radius = 0.25;
+  const OccupancyGrid map = planning_map(raw, radius);
+  const ClearanceField field(map);
+  const CollisionChecker traced(CollisionOptions{}, &field);
+  const std::vector<CellIndex> occupied = blocked_cells(raw);
+  std::uniform_real_distribution<double> p(1.5, 4.5), coef(-1, 1);
+  int accepted = 0, agree = 0;
+  std::uint64_t traced_checks = 0, bounded_checks = 0;
+  for (int trial = 0; trial < 600; ++trial) {
+    const PolySegment s = random_cubic(rng, p, coef);
+    const double speed = speed_bound(s) * (1 + 1e-6) + 1e-9;
+    const SegmentBounds b = bound_segment(s, speed);
+    std::uint64_t ct = 0, cb = 0;
+    const bool free_traced = traced.segment_free(map, s, VecX::Zero(2), speed, ct);
+    const bool free_bounded = traced.segment_free(map, s, VecX::Zero(2), speed, b, cb);
+    agree += free_traced == free_bounded;
+    traced_checks += ct;
+    bounded_checks += cb;
+    if (!free_bounded) continue;
+    ++accepted;
+    ASSERT_GE(min_gap(s, occupied, 0.1), radius * (1 - 1e-9)) << "trial " << trial;
+  }
+  EXPECT_GT(accepted, 100);
+  EXPECT_GT(agree, 600 * 9 / 10);
+  EXPECT_LT(bounded_checks, traced_checks);
+  // Every bounding sphere contains its piece of the curve.
+  for (int trial = 0; trial < 200; ++trial) {
+    const PolySegment s = random_cubic(rng, p, coef);
+    const SegmentBounds b = bound_segment(s, speed_bound(s) * (1 + 1e-6) + 1e-9);
+    const double T = s.duration();
+    for (int k = 0; k < SegmentBounds::kNodes; ++k) {
+      const int level = k == 0 ? 0 : (k < 3 ? 1 : 2), first = (1 << level) - 1, pieces = 1 << level;
+      const double t0 = T * (k - first) / pieces, t1 = T * (k - first + 1) / pieces;
+      for (int i = 0; i <= 200; ++i) {
+        const VecX q = s.eval(0, t0 + (t1 - t0) * i / 200);
+        const double dx = q[0] - b.center[static_cast<std::size_t>(k)][0], dy = q[1] - b.center[static_cast<std::size_t>(k)][1];
+        ASSERT_LE(std::sqrt(dx * dx + dy * dy), b.radius[static_cast<std::size_t>(k)]) << "trial " << trial << " node " << k;
+      }
+    }
+  }
+}

@@ -13,6 +13,7 @@
 /// so q is at least robot_radius away from every blocked raw cell: a disc of the robot radius
 /// at *any* point of the curve (not only at samples) overlaps no blocked cell. An independent
 /// dense check at a quarter of the resolution therefore always passes.
+#include <array>
 #include <cstdint>
 
 #include "canopy/core/polynomial.hpp"
@@ -46,6 +47,18 @@ OccupancyGrid planning_map(const OccupancyGrid& raw, double robot_radius, const 
 /// the exact per-axis extrema of the velocity.
 double speed_bound(const PolySegment& s);
 
+/// Precomputed bounding spheres of a segment (in its own frame), a binary tree over its time
+/// interval: node 0 covers [0, T], nodes 1-2 its halves, 3-6 its quarters. Each centre is the
+/// curve point at the middle of its piece; each radius bounds the distance from it of every
+/// point of the piece (sampled maximum plus the speed bound times half the sample spacing).
+struct SegmentBounds {
+  static constexpr int kNodes = 7;
+  std::array<std::array<float, 3>, kNodes> center{};
+  std::array<float, kNodes> radius{};
+};
+/// The bounds of `seg` with `speed` >= speed_bound(seg) (rounded outwards to float).
+SegmentBounds bound_segment(const PolySegment& seg, double speed);
+
 /// Point and segment queries on a planning map, counting every point query.
 ///
 /// With a ClearanceField of the planning map, segment_free traces spheres: at a sample p
@@ -72,12 +85,21 @@ class CollisionChecker {
   /// speed * dt <= step; stops at the first blocked sample. Adds the queries to `checks`.
   bool segment_free(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset, double speed,
                     std::uint64_t& checks) const;
+  /// The same guarantee as segment_free, cheaper with a clearance field: a piece whose bounding
+  /// sphere lies within the guaranteed free radius at its centre (a point of the curve) is free
+  /// with one query; a centre in a blocked cell ends the check; otherwise its halves are tried,
+  /// and the smallest pieces are sphere-traced. Without a field it is segment_free.
+  bool segment_free(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset, double speed,
+                    const SegmentBounds& bounds, std::uint64_t& checks) const;
   /// Number of samples segment_free takes at most.
   std::uint64_t samples(const OccupancyGrid& map, const PolySegment& seg, double speed) const;
 
  private:
   bool segment_free_traced(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset, double speed,
                            std::uint64_t& checks) const;
+  /// Sphere tracing of the piece [t0, t1] (both ends included).
+  bool piece_free_traced(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset, double speed, double t0,
+                         double t1, std::uint64_t& checks) const;
   CollisionOptions opt_;
   const ClearanceField* field_ = nullptr;
 };
