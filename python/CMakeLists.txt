@@ -78,6 +78,12 @@ if(CANOPY_BUILD_TESTS)
   add_test(NAME python.example_dispersion_sweep
     COMMAND ${Python_EXECUTABLE} ${examples_dir}/dispersion_sweep.py
             --figure ${CMAKE_CURRENT_BINARY_DIR}/dispersion_sweep.png)
-  set_tests_properties(python.example_plan_forest python.example_dispersion_sweep PROPERTIES
+  # Both planners through the default forest on the small test family, cut at 15 s of flight.
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/compare_mission.yaml
+       "lattices: [${PROJECT_SOURCE_DIR}/data/lattices/test2d.yaml]\nmax_time: 15\n")
+  add_test(NAME python.example_compare_flights
+    COMMAND ${Python_EXECUTABLE} ${examples_dir}/compare_flights.py --mission ${CMAKE_CURRENT_BINARY_DIR}/compare_mission.yaml
+            -o ${CMAKE_CURRENT_BINARY_DIR}/compare_flights.png)
+  set_tests_properties(python.example_plan_forest python.example_dispersion_sweep python.example_compare_flights PROPERTIES
     LABELS "python;examples" ENVIRONMENT "${test_env}" TIMEOUT 600)
 endif()

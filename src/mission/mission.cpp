@@ -279,6 +279,8 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     rec.wall_ms = res.stats.time_ms;
     rec.online_bvps = res.stats.online_bvps;
     rec.generated = res.stats.generated;
+    rec.bound_tests = res.stats.bound_tests;
+    rec.field_cells = res.stats.field_cells;
     rec.planning_ms = cfg_.timing == TimingMode::work ? work_ms(res.stats, cfg_.work) : res.stats.time_ms;
     if (!res.solved()) {
       rec.event = ReplanEvent::no_plan;

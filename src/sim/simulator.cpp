@@ -191,7 +191,8 @@ void write_log_csv(const SimResult& r, const std::string& path) {
   out << ",speed,distance_to_goal,local_goal_x,local_goal_y";
   if (d == 3) out << ",local_goal_z";
   out << ",dispersion,vertices,family,level,status,committed,event,planning_ms,wall_ms,budget_ms,collision_checks,"
-         "expansions,vmax,amax,period,revealed,decision,online_bvps,generated,no_progress,global_length\n";
+         "expansions,vmax,amax,period,revealed,decision,online_bvps,generated,no_progress,global_length,bound_tests,"
+         "field_cells\n";
   for (const auto& row : r.log) {
     const auto& rec = row.record;
     out << rec.index << ',' << num(rec.time) << ',' << num(rec.plan_start);
@@ -206,7 +207,8 @@ void write_log_csv(const SimResult& r, const std::string& path) {
         << csv_quote(rec.message.empty() ? std::string(to_string(rec.event)) : fmt::format("{}: {}", to_string(rec.event), rec.message)) << ',' << num(rec.planning_ms) << ',' << num(rec.wall_ms) << ',' << num(rec.budget_ms)
         << ',' << rec.collision_checks << ',' << rec.expansions << ',' << num(rec.vmax) << ',' << num(rec.amax) << ','
         << num(rec.period) << ',' << row.revealed << ',' << csv_quote(row.decision) << ',' << rec.online_bvps << ','
-        << rec.generated << ',' << (rec.no_progress ? 1 : 0) << ',' << num(rec.global_length) << '\n';
+        << rec.generated << ',' << (rec.no_progress ? 1 : 0) << ',' << num(rec.global_length) << ',' << rec.bound_tests
+        << ',' << rec.field_cells << '\n';
   }
 }
 

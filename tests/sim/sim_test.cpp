@@ -102,8 +102,10 @@ TEST(Simulator, AdaptivePlannerFliesAForestDeterministically) {
   EXPECT_LT(check.min_sample_clearance, 3.0) << "the path never came near a trunk: the check proves little";
   EXPECT_LE(check.worst_speed_excess, 1e-6);
   EXPECT_LE(check.worst_accel_excess, 1e-6);
-  // The simulator checks a superset of these points, so its minimum is no larger.
-  EXPECT_LE(a.min_clearance, check.min_sample_clearance + 1e-9);
+  // The simulator checks at its own instants (check_step apart at the per-axis vmax), the log
+  // samples at others: clearance is 1-Lipschitz in position, so they differ by at most the
+  // distance flown between two checks.
+  EXPECT_LE(a.min_clearance, check.min_sample_clearance + std::sqrt(2.0) * cfg.check_step);
   const SimResult b = run();
   EXPECT_EQ(summary_json(a), summary_json(b));  // work timing: bit-reproducible
 }
