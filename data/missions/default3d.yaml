@@ -2,15 +2,20 @@
 # given) and of `canopy bench forest-mission --dim 3` (fields: include/canopy/sim/mission_file.hpp).
 description: "adaptive dispersion through a 3D forest (6 m height band), deterministic work timing"
 planner: adaptive
-lattices: [../lattices/forest3d_v3.yaml]
+# Families (fastest first): 3 m tiles, two fit between floor and ceiling; the slower family is
+# the fallback in clutter (both built once and cached).
+lattices: [../lattices/forest3d_v3.yaml, ../lattices/forest3d_v1.5.yaml]
 replan_period: 0.3
-budget_ms: 150
+budget_ms: 150           # per replan at 3 m/s (300 ms for the 1.5 m/s family)
 timing: work
 ms_per_check: 1.0e-4
 robot_radius: 0.25
-# The window covers the whole height band wherever the robot is (clipped to the map).
-window_size: [16, 16, 12]
-local_goal_margin: 1.5
+# A 12 m window in x and y (a 16 m one cost 2-3x the planning and failed more in clutter); 12 m in
+# z covers the whole 6 m band wherever the robot is (the window is clipped to the map).
+window_size: [12, 12, 12]
+# Small: the margin also shrinks the window at the floor and the ceiling, where with 1.5 m only
+# z in [1.5, 4.5] was left, and a global path dipping below 1.5 m put the local goal at the robot.
+local_goal_margin: 0.5
 local_goal_tolerance: 1.0
 goal_tolerance: 1.0
 objective: target
@@ -23,7 +28,7 @@ progress_window: 2.0
 progress_min: 1.0
 global: {resolution: 0.25, algorithm: astar, replan_period: 1.0, switch_margin: 1.0}
 sensor: {range: 10, rays_3d: 20000}
-# 0.2 m cells: a 16 x 16 x 6 m window is 192 000 cells, rebuilt (inflated, clearance field) every cycle.
+# 0.2 m cells: a 12 x 12 x 6 m window is 108 000 cells, rebuilt (inflated, clearance field) every cycle.
 map_resolution: 0.2
 max_time: 120
 stuck_time: 20

@@ -1,22 +1,30 @@
-// 3D closed-loop missions (d = 3, q = 3): a small tiled 3D lattice built in the test, flown by
-// the adaptive planner (one family of three members, work timing) through an empty box
-// (full-height trunks, and a wall to climb over: DISABLED, known failures below). Each mission is checked independently of the simulator's own
-// verdict: the flown trajectory against the exact world geometry (obstacle_distance, with a
-// Lipschitz bound between samples), the dynamics' limits at every sample, and the log (one
-// row per replan cycle, in log.csv too). Heavy: the lattice build took 32 s and each
-// mission about 6 min in Release on the loaded shared 2-core machine.
+// 3D closed-loop missions (d = 3, q = 3) flown as `canopy fly` flies a 3D world: the default 3D
+// mission (data/missions/default3d.yaml: adaptive over the forest3d_v3 and forest3d_v1.5
+// families, 3 m tiles for a 6 m height band, work timing), the families built once into the
+// build tree's lattice cache. The worlds are 6 m bands (floor and ceiling are the z bounds):
+// empty, trunks across the way, a wall to climb over, a log to climb over under a low crown,
+// and a generated forest of data/worlds/forest_3d.yaml. Each mission is checked independently
+// of the simulator's own verdict: the flown trajectory against the exact world geometry
+// (obstacle_distance, with a Lipschitz bound between samples), the bounds, the dynamics'
+// limits at every sample, and the log (one row per replan cycle, in log.csv too). Heavy: the two
+// lattice builds take about 10 s each the first time, each mission 5-20 s in Release on the
+// loaded shared 2-core machine (was 6-13 min per mission with the 20 m window and 14 m box).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
 
-#include "canopy/adaptive/adaptive_planner.hpp"
-#include "canopy/lattice/builder.hpp"
+#include "canopy/experiments/factory.hpp"
+#include "canopy/experiments/lattice_provider.hpp"
+#include "canopy/map/generators.hpp"
 #include "canopy/map/world.hpp"
+#include "canopy/sim/mission_file.hpp"
 #include "canopy/sim/simulator.hpp"
-#include "lattice/lattice_test_util.hpp"
+#include "common/flight_checks.hpp"
 
 namespace canopy {
 namespace {
@@ -27,84 +35,77 @@ VecX v3(double x, double y, double z) {
   return v;
 }
 
-/// A small 3D jerk-input lattice (128 vertices, 1280 samples; 32 s to build on the loaded machine).
-const Lattice& lattice3d() {
-  static const Lattice lat = [] {
-    // The builder tests' tiny config (vmax = amax = 3, pmax 2, rho 10, tiled, both ways) in 3D,
-    // with more samples and members.
-    BuildConfig cfg = test::tiny_config(DispersionKind::both_ways, true, 3, 3);
-    cfg.source = "mission3d_test";
-    cfg.params.samples = 1280;
-    cfg.params.seed = 5;
-    cfg.max_vertices = 128;
-    cfg.family = {32, 64, 128};
-    return build_lattice(cfg);
-  }();
-  return lat;
+const MissionFile& mission3d() {
+  static const MissionFile m = read_mission_file(CANOPY_SOURCE_DIR "/data/missions/default3d.yaml");
+  return m;
 }
 
-/// 30 m x 12 m x 14 m. Start and goal fly at 5 m, well inside the floor and ceiling: a robot
-/// resting within local_goal_margin (1.5 m) of the map's edge gets a local goal on the shrunk
-/// window's border beside it instead of the mission goal, and stays there (found with
-/// z = 0..6 / 0..10 worlds, where the robot sank below 1.5 m near the goal; reported, not
-/// worked around here).
-World box_world() {
+LatticeProvider& lattices() {
+  static LatticeProvider p(CANOPY_BINARY_DIR "/lattice-cache");
+  return p;
+}
+
+/// 30 m x 12 m x 6 m, start (2, 6, 1.5), goal (28, 6, 1.5).
+World band_world() {
   World w;
   w.dim = 3;
   w.lower = v3(0, 0, 0);
-  w.upper = v3(30, 12, 14);
-  w.start = v3(2, 6, 5);
-  w.goal = v3(26, 6, 5);
+  w.upper = v3(30, 12, 6);
+  w.start = v3(2, 6, 1.5);
+  w.goal = v3(28, 6, 1.5);
   return w;
 }
 
 SimConfig config3d() {
-  SimConfig cfg;
+  SimConfig cfg = mission3d().sim;
   cfg.max_time = 60;
   cfg.stuck_time = 15;
-  cfg.mission.robot_radius = 0.25;
   cfg.trajectory_dt = 0.01;  // dense samples for the independent check below
-  cfg.sensor.rays_3d = 6000;
-  cfg.mission.budget_ms = 250;  // 2.5e6 point queries: the sparse 3D members need more than the 2D default
   return cfg;
 }
 
 SimResult fly(const World& w, const SimConfig& cfg) {
-  AdaptivePlannerOptions ao;
-  AdaptivePlanner planner = AdaptivePlanner::from_lattices({{"mission3d", &lattice3d()}}, ao);
-  return simulate(w, planner, cfg);
+  const std::unique_ptr<Planner> planner = make_planner(mission3d().planner, lattices());
+  return simulate(w, *planner, cfg);
+}
+
+const Limits& fastest_limits() { return lattices().get(mission3d().planner.lattices.front())->params.dynamics.limits; }
+
+/// Distance from p to the nearest face of the world's box (floor, ceiling, sides): the
+/// clearance the empty band still has, 1-Lipschitz in p like obstacle_distance.
+double bounds_distance(const World& w, const VecX& p) {
+  double d = kInf;
+  for (int a = 0; a < 3; ++a) d = std::min({d, p[a] - w.lower[a], w.upper[a] - p[a]});
+  return d;
 }
 
 /// Independent checks of a finished mission.
 void check_mission(const World& w, const SimConfig& cfg, const SimResult& r) {
   const double radius = cfg.mission.robot_radius;
-  const Limits& lim = lattice3d().params.dynamics.limits;
+  const Limits& lim = fastest_limits();
   ASSERT_GE(r.trajectory.size(), 2u);
-  // Between samples i and i+1 the robot moves at most L = |v|_max * dt, and obstacle_distance
-  // is 1-Lipschitz, so the clearance anywhere between them is >= (d_i + d_{i+1} - L) / 2.
+  const test::FlightCheck flight = test::check_flight(w, r, radius, lim);
+  if (obstacle_count(w) > 0) {
+    EXPECT_GE(flight.min_sample_clearance, 0.0);
+  }
+  EXPECT_LE(flight.worst_speed_excess, 1e-6 * lim.vmax);
+  EXPECT_LE(flight.worst_accel_excess, 1e-6 * lim.amax);
+  // The clearance to obstacles and to the box's faces (in the empty band only the faces: the
+  // floor and the ceiling 6 m apart, the sides 12 m apart) is 1-Lipschitz in the position, and
+  // between samples i and i+1 the robot moves at most L = |v|_max * dt, so the clearance
+  // anywhere between them is >= (c_i + c_{i+1} - L) / 2. The faces make it finite in every world.
   const double step_bound = std::sqrt(3.0) * lim.vmax * cfg.trajectory_dt;
+  auto clearance = [&](const VecX& p) { return std::min(obstacle_distance(w, p), bounds_distance(w, p)); };
   double min_bound = kInf;
-  for (std::size_t i = 0; i < r.trajectory.size(); ++i) {
+  for (std::size_t i = 0; i + 1 < r.trajectory.size(); ++i) {
     const TrajectorySample& s = r.trajectory[i];
-    const VecX p = s.state.pos();
-    ASSERT_EQ(p.size(), 3);
-    for (int a = 0; a < 3; ++a) {
-      EXPECT_GE(p[a] - radius, w.lower[a]) << "t = " << s.t << " axis " << a;
-      EXPECT_LE(p[a] + radius, w.upper[a]) << "t = " << s.t << " axis " << a;
-      EXPECT_LE(std::abs(s.state(1, a)), lim.vmax * (1 + 1e-6)) << "t = " << s.t << " axis " << a;
-      EXPECT_LE(std::abs(s.state(2, a)), lim.amax * (1 + 1e-6)) << "t = " << s.t << " axis " << a;
-    }
-    const double d = obstacle_distance(w, p);
-    EXPECT_GE(d, radius) << "t = " << s.t << " at " << s.state.to_string();
-    if (i + 1 < r.trajectory.size()) {
-      const double d1 = obstacle_distance(w, r.trajectory[i + 1].state.pos());
-      min_bound = std::min(min_bound, 0.5 * (d + d1 - step_bound));
-    }
+    if (s.t > r.mission_time + 1e-9) break;
+    const double c = clearance(s.state.pos()), c1 = clearance(r.trajectory[i + 1].state.pos());
+    EXPECT_GE(c, radius) << "t = " << s.t << " at " << s.state.to_string();
+    min_bound = std::min(min_bound, 0.5 * (c + c1 - step_bound));
   }
-  if (!w.trees.empty() || !w.boxes.empty()) {
-    EXPECT_GE(min_bound, radius);
-  }
-  // The flown path starts at the start and ends within the goal ball.
+  ASSERT_TRUE(std::isfinite(min_bound));
+  EXPECT_GE(min_bound, radius);
   EXPECT_LE((r.trajectory.front().state.pos() - *w.start).norm(), 1e-9);
   // Log: one row per replan cycle, cycles numbered from 0, each starting where the last ended.
   ASSERT_EQ(r.log.size(), r.replans);
@@ -133,68 +134,115 @@ void check_mission(const World& w, const SimConfig& cfg, const SimResult& r) {
   EXPECT_EQ(rows, r.replans);
 }
 
-TEST(Mission3d, LatticeIsThreeDimensionalJerkInput) {
-  const Lattice& lat = lattice3d();
-  EXPECT_EQ(lat.params.dynamics.dim, 3);
-  EXPECT_EQ(lat.params.dynamics.order, 3);
-  ASSERT_EQ(lat.vertices.size(), 128u);
-  EXPECT_TRUE(std::isfinite(lat.graph(32)->dispersion()));
-  EXPECT_LT(lat.graph(128)->dispersion(), lat.graph(32)->dispersion());
+void report(const char* name, const SimResult& r) {
+  std::printf("%s: %s in %.2f s, %.1f m, mean %.2f m/s, %llu replans, %llu failures, %llu family switches, "
+              "min clearance %.3f m\n",
+              name, to_string(r.outcome), r.mission_time, r.path_length, r.mean_speed,
+              static_cast<unsigned long long>(r.replans), static_cast<unsigned long long>(r.failures),
+              static_cast<unsigned long long>(r.family_switches), r.min_clearance);
 }
 
-TEST(Mission3d, EmptyBoxReachesTheGoal) {
-  const World w = box_world();
+TEST(Mission3d, FamiliesFitTheHeightBand) {
+  ASSERT_EQ(mission3d().planner.lattices.size(), 2u);
+  double vmax_before = kInf;
+  for (const auto& path : mission3d().planner.lattices) {
+    const auto lat = lattices().get(path);
+    EXPECT_EQ(lat->params.dynamics.dim, 3);
+    EXPECT_EQ(lat->params.dynamics.order, 3);
+    EXPECT_LE(2 * lat->params.pmax, 3.0 + 1e-12) << path;  // two tiles fit in the 6 m band
+    EXPECT_LT(lat->params.dynamics.limits.vmax, vmax_before) << "families from fast to slow";
+    vmax_before = lat->params.dynamics.limits.vmax;
+    // The 26 cruise seeds follow the rest state: zero acceleration, moving.
+    EXPECT_EQ(lat->num_seeds, 26u) << path;
+    for (std::size_t v = 1; v <= 26; ++v) {
+      EXPECT_GT(VecX(lat->vertices[v].vel()).norm(), 0.5 * lat->params.dynamics.limits.vmax) << path << " vertex " << v;
+      EXPECT_EQ(VecX(lat->vertices[v].acc()).norm(), 0.0) << path << " vertex " << v;
+    }
+    // The reduced control set keeps the search's branching factor in the hundreds.
+    for (std::size_t k : lat->family) {
+      const auto g = lat->graph(k);
+      EXPECT_TRUE(std::isfinite(g->dispersion()));
+      EXPECT_LT(static_cast<double>(g->num_edges()) / static_cast<double>(k), 600.0) << path << " member " << k;
+    }
+  }
+}
+
+TEST(Mission3d, EmptyBandReachesTheGoal) {
+  const World w = band_world();
   const SimConfig cfg = config3d();
   const SimResult r = fly(w, cfg);
-  std::printf("empty box: %s in %.2f s, %.1f m, mean %.2f m/s, %llu replans, %llu failures\n", to_string(r.outcome),
-              r.mission_time, r.path_length, r.mean_speed, static_cast<unsigned long long>(r.replans),
-              static_cast<unsigned long long>(r.failures));
+  report("empty band", r);
   EXPECT_EQ(r.outcome, MissionOutcome::success) << r.message;
   EXPECT_LE((r.trajectory.back().state.pos() - *w.goal).norm(), cfg.mission.goal_tolerance + 0.05);
-  EXPECT_GT(r.path_length, 24.0 - 2 * cfg.mission.goal_tolerance);
-  EXPECT_GT(r.mean_speed, 0.5);
+  EXPECT_GT(r.path_length, 26.0 - 2 * cfg.mission.goal_tolerance);
+  EXPECT_GT(r.mean_speed, 1.0);
   check_mission(w, cfg, r);
 }
 
-// Disabled: a known failure, not a flaky test. From rest at (3, 6, 5), with the local goal
-// behind the trunks at x = 8.5 / 12 m, the 64-vertex member exhausts the budget and the
-// 32-vertex member's open list runs out (633 expansions), alternately, for 15 s: the policy's
-// "no dispersion serves" case, which with one family has nowhere to go (the 128-vertex
-// member is not tried again). Enable with a slower 3D family or a fix of that case.
-TEST(Mission3d, DISABLED_TrunksAcrossTheWay) {
-  World w = box_world();
+TEST(Mission3d, TrunksAcrossTheWay) {
+  World w = band_world();
   // Full-height trunks, two of them on the straight line from start to goal.
   w.trees = {{7.0, 5.0, 0.3}, {8.5, 7.5, 0.3}, {12.0, 6.0, 0.4}, {21.0, 6.0, 0.4}, {23.0, 4.0, 0.3}};
   w.validate();
   const SimConfig cfg = config3d();
   const SimResult r = fly(w, cfg);
-  std::printf("trunks: %s in %.2f s, %.1f m, mean %.2f m/s, %llu replans, %llu failures, min clearance %.3f m\n",
-              to_string(r.outcome), r.mission_time, r.path_length, r.mean_speed,
-              static_cast<unsigned long long>(r.replans), static_cast<unsigned long long>(r.failures),
-              r.min_clearance);
+  report("trunks", r);
   EXPECT_EQ(r.outcome, MissionOutcome::success) << r.message;
   EXPECT_GE(r.min_clearance, 0.0);
   check_mission(w, cfg, r);
 }
 
-// Disabled: a known failure, not a flaky test. With trunks and a 7 m wall across the world
-// (start and goal at 5 m, ceiling 14 m) the family gets stuck in front of the wall (x ~ 13 m,
-// 70 of 113 plans fail, no_path / budget_exhausted): no climb of >= 2.5 m within a local plan.
-TEST(Mission3d, DISABLED_TrunksAndAWallToClimbOver) {
-  World w = box_world();
+TEST(Mission3d, AWallToClimbOver) {
+  World w = band_world();
   w.trees = {{7.0, 5.0, 0.3}, {8.5, 7.5, 0.3}, {21.0, 6.0, 0.4}, {23.0, 4.0, 0.3}};
-  // A wall across the whole width, 7 m high: the only way is over it.
-  w.boxes = {{v3(14, 0, 0), v3(15, 12, 7)}};
+  // A wall across the whole width, 3.5 m high: the only way is over it, through the 2.5 m
+  // between its top and the ceiling.
+  w.boxes = {{v3(14, 0, 0), v3(15, 12, 3.5)}};
   w.validate();
   const SimConfig cfg = config3d();
   const SimResult r = fly(w, cfg);
+  report("wall", r);
   EXPECT_EQ(r.outcome, MissionOutcome::success) << r.message;
-  EXPECT_GE(r.min_clearance, 0.0);
   // It went over the wall: some sample above the wall top (plus the robot radius) at x in [14, 15].
   double top = -kInf;
   for (const auto& s : r.trajectory)
     if (s.state(0, 0) >= 14 && s.state(0, 0) <= 15) top = std::max(top, s.state(0, 2));
-  EXPECT_GE(top, 7 + cfg.mission.robot_radius);
+  EXPECT_GE(top, 3.5 + cfg.mission.robot_radius);
+  check_mission(w, cfg, r);
+}
+
+TEST(Mission3d, UnderACrownAndOverALog) {
+  World w = band_world();
+  // A fallen log across the whole width at x = 10 (0.8 m high: climb over it) and, at x = 18, a
+  // row of crowns on trunks with a gap under them: the way is between 0.8 m and the crowns.
+  w.boxes = {{v3(9.6, 0, 0), v3(10.4, 12, 0.8)}};
+  for (double y = 1; y < 12; y += 2.5) {
+    w.trees.push_back({18.0, y, 0.2, 0.0, 3.5});
+    w.spheres.push_back({v3(18.0, y, 3.5), 1.3});
+  }
+  w.validate();
+  const SimConfig cfg = config3d();
+  const SimResult r = fly(w, cfg);
+  report("crown and log", r);
+  EXPECT_EQ(r.outcome, MissionOutcome::success) << r.message;
+  double over_log = -kInf;
+  for (const auto& s : r.trajectory)
+    if (std::abs(s.state(0, 0) - 10.0) <= 0.4) over_log = std::max(over_log, s.state(0, 2));
+  EXPECT_GE(over_log, 0.8 + cfg.mission.robot_radius);
+  check_mission(w, cfg, r);
+}
+
+TEST(Mission3d, AGeneratedForest) {
+  GeneratorConfig gc = read_generator_config(CANOPY_SOURCE_DIR "/data/worlds/forest_3d.yaml");
+  gc.forest.seed = 3;
+  const World w = generate(gc);
+  ASSERT_GE(obstacle_count(w), 30u);
+  SimConfig cfg = config3d();
+  cfg.max_time = mission3d().sim.max_time;
+  cfg.stuck_time = mission3d().sim.stuck_time;
+  const SimResult r = fly(w, cfg);
+  report("forest_3d seed 3", r);
+  EXPECT_EQ(r.outcome, MissionOutcome::success) << r.message;
   check_mission(w, cfg, r);
 }
 
