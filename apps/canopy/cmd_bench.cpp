@@ -86,20 +86,25 @@ struct MissionFlags {
               *horizon = nullptr, *sensor_range = nullptr;
   double max_time_v = 0, replan_period_v = 0, budget_ms_v = 0, ms_per_check_v = 0, horizon_v = 0, sensor_range_v = 0;
 
-  /// The mission to fly: the file, with the flags given applied.
-  MissionFile load() const {
-    MissionFile m = mission.empty() ? default_mission() : read_mission_file(mission);
+  /// The mission to fly: the file (default: the default mission of `dim`), with the flags given applied.
+  MissionFile load(int dim = 2) const {
+    MissionFile m = mission.empty() ? default_mission(dim) : read_mission_file(mission);
     SimConfig& s = m.sim;
     if (max_time->count()) s.max_time = max_time_v;
     if (replan_period->count()) s.mission.replan_period = replan_period_v;
     if (budget_ms->count()) s.mission.budget_ms = budget_ms_v;
     if (ms_per_check->count()) s.mission.work.ms_per_check = ms_per_check_v;
-    if (horizon->count()) s.mission.window_size = VecX::Constant(2, horizon_v);
+    if (horizon->count()) {
+      // The window's side in x and y; in 3D its height stays the mission's (the height band).
+      VecX w = s.mission.window_size.size() == dim ? s.mission.window_size : VecX::Constant(dim, 20.0);
+      w[0] = w[1] = horizon_v;
+      s.mission.window_size = w;
+    }
     if (sensor_range->count()) s.sensor.range = sensor_range_v;
     return m;
   }
-  void apply(MissionComparison& c) const {
-    c.mission = load();
+  void apply(MissionComparison& c, int dim = 2) const {
+    c.mission = load(dim);
     if (lattice_opt->count()) c.lattice = lattice;
     if (slower_opt->count()) c.slower_families = slower_families;
   }
@@ -107,7 +112,7 @@ struct MissionFlags {
 
 void mission_options(CLI::App* c, MissionFlags& m, MissionComparison& comparison) {
   c->add_option("--mission", m.mission, "mission file every planner flies (default: data/missions/default.yaml, "
-                                        "what canopy fly flies)");
+                                        "3D: default3d.yaml, what canopy fly flies)");
   m.lattice_opt = c->add_option("--lattice", m.lattice,
                                 "fly this lattice (build config or file) instead of the mission's lattices");
   m.slower_opt = c->add_option("--slower-family", m.slower_families,
@@ -178,6 +183,7 @@ void add_forest_mission(CLI::App* b) {
   struct WorldFlags {
     std::string config;
     double length = 100, width = 20;
+    int dim = 2;
   };
   auto w = std::make_shared<WorldFlags>();
   auto* c = common(b->add_subcommand("forest-mission", "the paper's Figure 5: sparse-to-dense forest missions, "
@@ -186,18 +192,27 @@ void add_forest_mission(CLI::App* b) {
   c->add_option("--seeds", p->seeds, "number of forests")->capture_default_str();
   auto* world = c->add_option("--world", w->config,
                               "forest generator config (e.g. data/worlds/forest_authors_clutter.yaml; its seed is "
-                              "replaced per run); default: the built-in corridor-calibrated forest");
-  c->add_option("--length", w->length, "built-in forest: length [m]")->capture_default_str()->excludes(world);
-  c->add_option("--width", w->width, "built-in forest: width [m]")->capture_default_str()->excludes(world);
+                              "replaced per run); default: the built-in corridor-calibrated forest (3D: "
+                              "data/worlds/forest_3d.yaml)");
+  auto* length = c->add_option("--length", w->length, "built-in forest: length [m]")->capture_default_str()->excludes(world);
+  auto* width = c->add_option("--width", w->width, "built-in forest: width [m]")->capture_default_str()->excludes(world);
+  c->add_option("--dim", w->dim, "2 or 3: the forests' dimension (3: default world data/worlds/forest_3d.yaml, "
+                                 "mission data/missions/default3d.yaml, baseline input-sampling-3x3x3)")
+      ->check(CLI::IsMember({2, 3}))
+      ->capture_default_str();
   mission_options(c, *m, p->comparison);
-  c->callback([f, p, m, w] {
+  c->callback([f, p, m, w, length, width] {
     if (!w->config.empty()) {
-      p->world = read_forest_world(w->config);
+      p->world = read_forest_world(w->config, w->dim);
       p->world_name = w->config;
+    } else if (w->dim == 3) {
+      if (length->count() || width->count()) throw InvalidArgument("--length and --width size the 2D built-in forest");
+      p->world = default_forest_3d();
+      p->world_name = "data/worlds/forest_3d.yaml";
     } else {
       p->world = corridor_forest(w->length, w->width);
     }
-    m->apply(p->comparison);
+    m->apply(p->comparison, w->dim);
     run_suite(*f, *p, run_forest_mission, forest_mission_output);
   });
 }

@@ -24,9 +24,11 @@ void write_suite_output(const SuiteOutput& o, const std::filesystem::path& dir) 
   for (const auto& f : o.figures) write_text_file(dir / (f.name + ".json"), f.data.dump() + "\n");
 }
 
-MissionFile default_mission() { return read_mission_file(data_file("missions/default.yaml").string()); }
+MissionFile default_mission(int dim) {
+  return read_mission_file(data_file(dim == 3 ? "missions/default3d.yaml" : "missions/default.yaml").string());
+}
 
-MissionFile MissionComparison::resolved_mission() const { return mission ? *mission : default_mission(); }
+MissionFile MissionComparison::resolved_mission(int dim) const { return mission ? *mission : default_mission(dim); }
 
 PlannerSpec MissionComparison::adaptive_spec(const MissionFile& m) const {
   PlannerSpec s = m.planner;
@@ -44,9 +46,12 @@ PlannerSpec MissionComparison::adaptive_spec(const MissionFile& m) const {
 
 namespace {
 
-std::string baseline_name(int levels) {
+/// "input-sampling-3x3" (2D), "input-sampling-3x3x3" (3D): the input grid per axis.
+std::string baseline_name(int levels, int dim) {
   const int per_axis = 2 * levels + 1;
-  return fmt::format("input-sampling-{}x{}", per_axis, per_axis);
+  std::string grid = std::to_string(per_axis);
+  for (int a = 1; a < dim; ++a) grid += fmt::format("x{}", per_axis);
+  return "input-sampling-" + grid;
 }
 
 /// "lattice-K" with K a positive integer.
@@ -56,7 +61,7 @@ bool is_member_name(const std::string& n) {
   return std::all_of(n.begin() + static_cast<long>(prefix.size()), n.end(), [](char c) { return c >= '0' && c <= '9'; });
 }
 
-std::string known_names(const MissionComparison& c, const std::vector<NamedPlanner>* planners) {
+std::string known_names(const MissionComparison& c, const std::vector<NamedPlanner>* planners, int dim) {
   std::string known;
   auto add = [&](const std::string& n) { known += (known.empty() ? "" : ", ") + n; };
   if (planners) {
@@ -65,13 +70,13 @@ std::string known_names(const MissionComparison& c, const std::vector<NamedPlann
   }
   add("adaptive");
   if (c.fixed_members) add("lattice-K for each member K of the first lattice's family");
-  for (int n : c.baseline_levels) add(baseline_name(n));
+  for (int n : c.baseline_levels) add(baseline_name(n, dim));
   return known;
 }
 
 }  // namespace
 
-void MissionComparison::validate(const std::string& suite) const {
+void MissionComparison::validate(const std::string& suite, int dim) const {
   for (int n : baseline_levels)
     if (n < 1) throw InvalidArgument(fmt::format("{}: baseline_levels must be >= 1, got {}", suite, n));
   if (lattice && lattice->empty()) throw InvalidArgument(fmt::format("{}: lattice: empty path", suite));
@@ -80,16 +85,16 @@ void MissionComparison::validate(const std::string& suite) const {
       if (p.empty()) throw InvalidArgument(fmt::format("{}: slower_families: empty path", suite));
   for (const auto& n : planners) {
     bool ok = n == "adaptive" || (fixed_members && is_member_name(n));
-    for (int l : baseline_levels) ok = ok || n == baseline_name(l);
+    for (int l : baseline_levels) ok = ok || n == baseline_name(l, dim);
     if (!ok)
       throw InvalidArgument(
-          fmt::format("{}: planners: no planner '{}' here (known: {})", suite, n, known_names(*this, nullptr)));
+          fmt::format("{}: planners: no planner '{}' here (known: {})", suite, n, known_names(*this, nullptr, dim)));
   }
 }
 
 std::vector<NamedPlanner> mission_planners(const MissionComparison& c, const MissionFile& mission,
                                            LatticeProvider& lattices, int dim, const std::string& suite) {
-  c.validate(suite);
+  c.validate(suite, dim);
   const PlannerSpec adaptive = c.adaptive_spec(mission);
   if (adaptive.lattices.empty())
     throw FormatError(mission.source, "lattices", fmt::format("{}: the mission names no lattice", suite));
@@ -126,12 +131,13 @@ std::vector<NamedPlanner> mission_planners(const MissionComparison& c, const Mis
     s.kind = PlannerKind::input_sampling;
     s.lattices.resize(1);
     s.baseline.levels = n;
-    all.push_back({baseline_name(n), s});
+    all.push_back({baseline_name(n, dim), s});
   }
   if (c.planners.empty()) return all;
   for (const auto& n : c.planners)
     if (std::none_of(all.begin(), all.end(), [&](const NamedPlanner& p) { return p.name == n; }))
-      throw InvalidArgument(fmt::format("{}: planners: no planner '{}' here (known: {})", suite, n, known_names(c, &all)));
+      throw InvalidArgument(
+          fmt::format("{}: planners: no planner '{}' here (known: {})", suite, n, known_names(c, &all, dim)));
   std::vector<NamedPlanner> out;
   for (const auto& p : all)
     if (std::find(c.planners.begin(), c.planners.end(), p.name) != c.planners.end()) out.push_back(p);

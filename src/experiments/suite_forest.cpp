@@ -9,6 +9,7 @@
 #include <map>
 
 #include "canopy/core/error.hpp"
+#include "canopy/experiments/data.hpp"
 #include "suite_internal.hpp"
 
 namespace canopy {
@@ -79,23 +80,29 @@ ForestConfig corridor_forest(double length, double width, double sparse_corridor
   return c;
 }
 
-ForestConfig read_forest_world(const std::string& path) {
+ForestConfig read_forest_world(const std::string& path, int dim) {
   const GeneratorConfig g = read_generator_config(path);
   if (g.kind != "forest")
     throw FormatError(path, "generator", fmt::format("forest-mission flies forests, not {}", g.kind));
-  if (g.forest.dim != 2) throw FormatError(path, "dim", fmt::format("forest-mission flies 2D forests, got {}D", g.forest.dim));
+  if (g.forest.dim != dim)
+    throw FormatError(path, "dim",
+                      fmt::format("forest-mission flies {}D forests here, got {}D{}", dim, g.forest.dim,
+                                  g.forest.dim == 3 ? " (--dim 3)" : ""));
   if (!g.forest.start) throw FormatError(path, "start", "forest-mission needs a start");
   if (!g.forest.goal) throw FormatError(path, "goal", "forest-mission needs a goal");
   return g.forest;
 }
 
+ForestConfig default_forest_3d() { return read_forest_world(data_file("worlds/forest_3d.yaml").string(), 3); }
+
 void ForestMissionParams::validate() const {
   suite_detail::require_at_least_one(kSuite, "seeds", seeds);
   suite_detail::require_threads(kSuite, threads);
-  comparison.validate(kSuite);
-  if (world.dim != 2) throw InvalidArgument(fmt::format("{}: the world must be 2D, got {}D", kSuite, world.dim));
+  if (world.dim != 2 && world.dim != 3)
+    throw InvalidArgument(fmt::format("{}: the world must be 2D or 3D, got {}D", kSuite, world.dim));
+  comparison.validate(kSuite, world.dim);
   if (!world.start || !world.goal) throw InvalidArgument(fmt::format("{}: the world needs a start and a goal", kSuite));
-  comparison.resolved_mission().sim.validate(world.dim);
+  comparison.resolved_mission(world.dim).sim.validate(world.dim);
 }
 
 ForestMissionResult run_forest_mission(const ForestMissionParams& p, LatticeProvider& lattices,
@@ -103,7 +110,7 @@ ForestMissionResult run_forest_mission(const ForestMissionParams& p, LatticeProv
   p.validate();
   ForestMissionResult res;
   res.params = p;
-  const MissionFile mission = p.comparison.resolved_mission();
+  const MissionFile mission = p.comparison.resolved_mission(p.world.dim);
   std::vector<NamedPlanner> planners = mission_planners(p.comparison, mission, lattices, p.world.dim, kSuite);
   std::vector<World> worlds(static_cast<std::size_t>(p.seeds));
   std::vector<std::uint64_t> seeds(worlds.size());
@@ -131,7 +138,7 @@ SuiteOutput forest_mission_output(const ForestMissionResult& res) {
   out.runs = Table({"planner", "seed", "success", "outcome", "mission_time", "path_length", "mean_speed", "max_speed",
                     "min_clearance", "replans", "timeouts", "failures", "fallbacks", "dispersion_switches",
                     "collision_checks", "planning_ms_total", "final_distance", "sparse_corridor", "dense_corridor",
-                    "trees", "message"});
+                    "trees", "obstacles", "message"});
   for (const auto& run : f.runs) {
     const SimResult& r = run.result;
     const World& w = f.worlds[run.world];
@@ -146,7 +153,7 @@ SuiteOutput forest_mission_output(const ForestMissionResult& res) {
                   format_number(r.planning_ms_total), format_number(final_distance),
                   w.regions.empty() ? "" : format_number(w.regions.front().stats.corridor_width),
                   w.regions.size() > 1 ? format_number(w.regions.back().stats.corridor_width) : "",
-                  std::to_string(w.trees.size()), r.message});
+                  std::to_string(w.trees.size()), std::to_string(obstacle_count(w)), r.message});
   }
 
   // Time series on a common grid, the table and the summary per planner.
@@ -213,6 +220,8 @@ SuiteOutput forest_mission_output(const ForestMissionResult& res) {
   const double length = p.world.upper[0] - p.world.lower[0];
   setup["length"] = length;
   setup["width"] = p.world.upper[1] - p.world.lower[1];
+  setup["dim"] = p.world.dim;
+  if (p.world.dim == 3) setup["height"] = p.world.upper[2] - p.world.lower[2];
   json jregions = json::array();
   for (std::size_t r = 0; r < regions.size(); ++r)
     jregions.push_back({{"x_min", regions[r].x_min},
@@ -227,11 +236,28 @@ SuiteOutput forest_mission_output(const ForestMissionResult& res) {
     setup["dense_corridor"] = regions.back().density.value;
   summary["setup"] = setup;
   summary["planners"] = planners;
-  // Example forest (first seed) with every planner's flown path.
+  // Example forest (first seed) with every planner's flown path. 2D: trees [x, y, r], paths
+  // [x, y, speed]; 3D adds `z_bounds`, trees [x, y, r, z_min, z_max], spheres [x, y, z, r],
+  // boxes [lower, upper], paths [x, y, speed, z].
   if (ns > 0) {
     const World& w = f.worlds.front();
-    json trees = json::array();
-    for (const auto& t : w.trees) trees.push_back({t.x, t.y, t.radius});
+    const bool three = w.dim == 3;
+    auto point = [&](const VecX& v) {
+      json a = json::array();
+      for (int k = 0; k < v.size(); ++k) a.push_back(v[k]);
+      return a;
+    };
+    json trees = json::array(), spheres = json::array(), boxes = json::array();
+    for (const auto& t : w.trees) {
+      if (!three) trees.push_back({t.x, t.y, t.radius});
+      else trees.push_back({t.x, t.y, t.radius, std::max(t.z_min, w.lower[2]), std::min(t.z_max, w.upper[2])});
+    }
+    for (const auto& s : w.spheres) {
+      json c = point(s.centre);
+      c.push_back(s.radius);
+      spheres.push_back(c);
+    }
+    for (const auto& b : w.boxes) boxes.push_back({point(b.lower), point(b.upper)});
     json paths = json::array();
     for (std::size_t k = 0; k < np; ++k) {
       const MissionRun& run = f.run(0, k);
@@ -239,25 +265,35 @@ SuiteOutput forest_mission_output(const ForestMissionResult& res) {
       json xy = json::array();
       for (const auto& s : r.trajectory) {
         if (s.t > r.mission_time + 1e-9) break;
-        xy.push_back({s.state.pos()[0], s.state.pos()[1], VecX(s.state.vel()).norm()});
+        json row = {s.state.pos()[0], s.state.pos()[1], VecX(s.state.vel()).norm()};
+        if (three) row.push_back(s.state.pos()[2]);
+        xy.push_back(row);
       }
       paths.push_back({{"name", f.planners[k].name}, {"outcome", outcome_name(run)}, {"time", r.mission_time}, {"path", xy}});
     }
-    summary["example"] = {{"seed", f.seeds.front()},
-                          {"bounds", {w.lower[0], w.lower[1], w.upper[0], w.upper[1]}},
-                          {"trees", trees},
-                          {"start", {(*w.start)[0], (*w.start)[1]}},
-                          {"goal", {(*w.goal)[0], (*w.goal)[1]}},
-                          {"paths", paths}};
+    json example = {{"seed", f.seeds.front()},
+                    {"bounds", {w.lower[0], w.lower[1], w.upper[0], w.upper[1]}},
+                    {"trees", trees},
+                    {"start", point(*w.start)},
+                    {"goal", point(*w.goal)},
+                    {"paths", paths}};
+    if (three) {
+      example["z_bounds"] = {w.lower[2], w.upper[2]};
+      example["spheres"] = spheres;
+      example["boxes"] = boxes;
+    }
+    summary["example"] = example;
   }
   out.summary = summary;
 
   std::string where;
   for (const auto& r : regions) where += (where.empty() ? "" : " then ") + density_text(r.density);
   const MissionConfig& mc = f.mission.sim.mission;
-  out.text = fmt::format("forest-mission: {} forests {}x{} m ({}; {}), {}, period {} s, robot radius {} m\n", ns, length,
-                         p.world.upper[1] - p.world.lower[1], p.world_name, where, budget_text(f.mission),
-                         mc.replan_period, mc.robot_radius) +
+  const std::string size = p.world.dim == 3 ? fmt::format("{}x{}x{}", length, p.world.upper[1] - p.world.lower[1],
+                                                            p.world.upper[2] - p.world.lower[2])
+                                             : fmt::format("{}x{}", length, p.world.upper[1] - p.world.lower[1]);
+  out.text = fmt::format("forest-mission: {} forests {} m ({}; {}), {}, period {} s, robot radius {} m\n", ns, size,
+                         p.world_name, where, budget_text(f.mission), mc.replan_period, mc.robot_radius) +
              table.markdown();
   count_mission_defects(f, out);
   out.figures.push_back({"forest_mission", "bench_forest", summary});

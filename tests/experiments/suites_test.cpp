@@ -429,6 +429,44 @@ TEST(ForestWorlds, ReadsGeneratorConfigsOfForestsOnly) {
   EXPECT_EQ(c.regions[1].density.kind, DensitySpec::Kind::trees_per_m2);
   EXPECT_THROW(read_forest_world(CANOPY_SOURCE_DIR "/data/worlds/obstacle_field.yaml"), FormatError);
   EXPECT_THROW(read_forest_world(CANOPY_SOURCE_DIR "/data/worlds/forest_3d.yaml"), FormatError);
+  const ForestConfig c3 = read_forest_world(CANOPY_SOURCE_DIR "/data/worlds/forest_3d.yaml", 3);
+  EXPECT_EQ(c3.dim, 3);
+  EXPECT_TRUE(c3.trunk_height);
+  EXPECT_THROW(read_forest_world(CANOPY_SOURCE_DIR "/data/worlds/forest_authors_clutter.yaml", 3), FormatError);
+  EXPECT_EQ(default_forest_3d().upper, c3.upper);
+}
+
+// In 3D the baseline is named by its 3 x 3 x 3 input grid, the mission is the default 3D one,
+// and 2D names or lattices are rejected before anything is built.
+TEST(ForestMissionSuite, ThreeDimensionalComparison) {
+  const fs::path dir = scratch("dim3");
+  LatticeProvider fresh((dir / "cache").string());
+  const std::string cfg = tiny3d_config(dir);
+  MissionComparison c;
+  c.mission = parse_mission_file("planner: adaptive\nlattices: [" + cfg + "]\n", "m3.yaml", ".");
+  const std::vector<NamedPlanner> planners = mission_planners(c, *c.mission, fresh, 3, "forest-mission");
+  ASSERT_EQ(planners.size(), 2u);
+  EXPECT_EQ(planners[0].name, "adaptive");
+  EXPECT_EQ(planners[1].name, "input-sampling-3x3x3");
+  c.planners = {"input-sampling-3x3"};
+  try {
+    c.validate("forest-mission", 3);
+    FAIL() << "a 2D baseline name accepted in 3D";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("(known: adaptive, input-sampling-3x3x3)"), std::string::npos) << e.what();
+  }
+  c.planners.clear();
+  c.mission->planner.lattices = {kLattice};
+  EXPECT_THROW(mission_planners(c, *c.mission, fresh, 3, "forest-mission"), FormatError);  // a 2D lattice
+  EXPECT_FALSE(fs::exists(cached_lattice_path(cfg, (dir / "cache").string())));
+  // The default mission of a 3D comparison is data/missions/default3d.yaml.
+  MissionComparison d;
+  EXPECT_EQ(fs::path(d.resolved_mission(3).source).filename(), "default3d.yaml");
+  EXPECT_EQ(fs::path(d.resolved_mission(2).source).filename(), "default.yaml");
+  ForestMissionParams p;
+  p.world = default_forest_3d();
+  p.seeds = 1;
+  EXPECT_NO_THROW(p.validate());
 }
 
 }  // namespace

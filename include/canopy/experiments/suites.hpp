@@ -56,9 +56,10 @@ struct SuiteOutput {
 /// (DIR must exist); throws Error naming the file that cannot be written.
 void write_suite_output(const SuiteOutput& output, const std::filesystem::path& dir);
 
-/// The default mission of `canopy fly` (data_file("missions/default.yaml")), read with
+/// The default mission of `canopy fly` for worlds of dimension `dim`
+/// (data_file("missions/default.yaml"), 3D: "missions/default3d.yaml"), read with
 /// read_mission_file: what the mission suites fly unless told otherwise.
-MissionFile default_mission();
+MissionFile default_mission(int dim = 2);
 
 // ---------------------------------------------------------------------------------------------
 // The planners of a mission suite
@@ -85,17 +86,18 @@ struct MissionComparison {
   bool fixed_members = false;         ///< also "lattice-K" for every member K of the first lattice's family
   std::vector<std::string> planners;  ///< run only these (names as above), in the suite's order; empty: all
   /// Throws InvalidArgument naming `suite` and the field: no lattice, levels < 1, a planner
-  /// name that no planner of this comparison can have (checked before any lattice is loaded).
-  void validate(const std::string& suite) const;
-  /// `mission`, or default_mission() when unset.
-  MissionFile resolved_mission() const;
+  /// name that no planner of this comparison can have in `dim` dimensions (checked before any
+  /// lattice is loaded).
+  void validate(const std::string& suite, int dim = 2) const;
+  /// `mission`, or default_mission(dim) when unset.
+  MissionFile resolved_mission(int dim = 2) const;
   /// The mission's planner spec (kind adaptive) with `lattice` / `slower_families` applied.
   PlannerSpec adaptive_spec(const MissionFile& mission) const;
 };
 
 /// The planners of `c` flying `mission` (c.resolved_mission()) in the suite's order: "adaptive" (adaptive_spec()), then with
 /// fixed_members "lattice-K" (kind lattice, the first lattice, K vertices) for each member of
-/// the first lattice's family, then "input-sampling-NxN" per baseline level (kind
+/// the first lattice's family, then "input-sampling-NxN" (3D: "NxNxN") per baseline level (kind
 /// input_sampling; its options come from baseline_options() through the factory), restricted
 /// to `c.planners`. Throws FormatError when a family's dimension or order differs from the
 /// first lattice's, or a lattice is not `dim`-dimensional (checked from build configs before
@@ -135,12 +137,17 @@ ForestConfig corridor_forest(double length = 100, double width = 20, double spar
                              double dense_corridor = 1.91);
 
 /// A forest world of the suite from a generator config (data/worlds/*.yaml): FormatError
-/// "FILE: FIELD: PROBLEM" unless it is a 2D forest with a start and a goal.
-ForestConfig read_forest_world(const std::string& path);
+/// "FILE: FIELD: PROBLEM" unless it is a forest of dimension `dim` with a start and a goal.
+ForestConfig read_forest_world(const std::string& path, int dim = 2);
+
+/// The default 3D forest of forest-mission: data/worlds/forest_3d.yaml (60 m x 20 m, a 6 m
+/// band with trunks of varied height, crowns and fallen logs).
+ForestConfig default_forest_3d();
 
 struct ForestMissionParams {
-  MissionComparison comparison;         ///< planners and the mission they fly
-  ForestConfig world = corridor_forest();  ///< every forest (2D, with start and goal); its seed is replaced
+  /// Planners and the mission they fly (unset mission: default_mission(world.dim)).
+  MissionComparison comparison;
+  ForestConfig world = corridor_forest();  ///< every forest (2D or 3D, with start and goal); its seed is replaced
   std::string world_name = "corridor-calibrated forest (built in)";  ///< for the summary
   int seeds = 20;                       ///< forests; run i uses seed first_seed + i
   std::uint64_t first_seed = 1;
@@ -156,7 +163,8 @@ struct ForestMissionResult {
 ForestMissionResult run_forest_mission(const ForestMissionParams& params, LatticeProvider& lattices,
                                        const SuiteProgress& progress = {});
 /// runs.csv, the table per planner (success, mission time of the successful runs, ...),
-/// summary.json with the time series, and the figure "forest_mission" (bench_forest).
+/// summary.json with the time series, and the figure "forest_mission" (bench_forest; 3D: the
+/// example forest in a top and a side view).
 SuiteOutput forest_mission_output(const ForestMissionResult& result);
 
 // ---------------------------------------------------------------------------------------------
