@@ -48,10 +48,18 @@ bool inside(const VecX& p, const VecX& lo, const VecX& hi) {
 }  // namespace
 
 LocalGoal local_goal(const std::vector<VecX>& global_path, const VecX& mission_goal, const OccupancyGrid& map,
-                     double margin) {
+                     double margin, const OccupancyGrid* world) {
   LocalGoal out;
   const int d = map.dim();
-  VecX lo = map.origin().array() + margin, hi = map.upper().array() - margin;
+  VecX lo = map.origin(), hi = map.upper();
+  const double edge_tol = 1e-6 * map.resolution();
+  for (int a = 0; a < d; ++a) {
+    // A side on the world's edge keeps no margin (see the header).
+    const bool lo_edge = world && lo[a] <= world->origin()[a] + edge_tol;
+    const bool hi_edge = world && hi[a] >= world->upper()[a] - edge_tol;
+    if (!lo_edge) lo[a] += margin;
+    if (!hi_edge) hi[a] -= margin;
+  }
   for (int a = 0; a < d; ++a)
     if (lo[a] > hi[a]) lo[a] = hi[a] = (map.origin()[a] + map.upper()[a]) / 2;
   std::vector<VecX> path = global_path;

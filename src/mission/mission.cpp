@@ -221,7 +221,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
 
   // The rest of the global path from the robot (a kept path's passed waypoints dropped).
   const std::vector<VecX> path = global_.found ? remaining_path(global_.waypoints, start_pos) : std::vector<VecX>{};
-  const LocalGoal lg = local_goal(path, goal_, planning, cfg_.local_goal_margin);
+  const LocalGoal lg = local_goal(path, goal_, planning, cfg_.local_goal_margin, &known);
   rec.local_goal = lg.found ? lg.position : goal_;
   rec.local_goal_is_mission_goal = lg.mission_goal && !lg.moved;
 

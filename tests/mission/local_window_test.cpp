@@ -41,3 +41,22 @@ TEST(LocalGoal, ARobotInTheEdgeBandStillHeadsForTheMissionGoal) {
   ASSERT_TRUE(h.found);
   EXPECT_NEAR((h.position - v2(39.6, 12.0)).norm(), 0.0, 1e-9);
 }
+
+// A path along the world's edge (a gap between a trunk and the border wall, within the margin
+// of it): the side of the window on the world's edge keeps no margin, so the goal is where the
+// path leaves the window ahead, not a step from the robot (the authors' map: the robot held
+// still 0.9 m from such a goal until the stuck timer).
+TEST(LocalGoal, NoMarginOnASideOnTheWorldsEdge) {
+  const OccupancyGrid world(2, v2(0, 0), 0.1, {800, 100, 1});    // 80 m x 10 m
+  const OccupancyGrid window(2, v2(0, 0), 0.1, {200, 80, 1});    // x 0..20, y 0..8: clipped at x = 0, y = 0
+  const std::vector<VecX> path = {v2(10, 2), v2(11, 1), v2(30, 1)};
+  const LocalGoal with = local_goal(path, v2(30, 1), window, 1.5, &world);
+  ASSERT_TRUE(with.found);
+  EXPECT_FALSE(with.mission_goal);
+  EXPECT_NEAR(with.position[0], 18.5, 1e-9);  // the interior side at x = 20 keeps its margin
+  EXPECT_NEAR(with.position[1], 1.0, 1e-9);
+  // Without the world every side is shrunk: the path leaves the box at y = 1.5, next to the robot.
+  const LocalGoal without = local_goal(path, v2(30, 1), window, 1.5);
+  ASSERT_TRUE(without.found);
+  EXPECT_LT((without.position - v2(10, 2)).norm(), 1.0);
+}

@@ -26,11 +26,16 @@ struct LocalGoal {
 /// first leaves the window shrunk by `margin` on every side after being in it (a first
 /// stretch outside it, the robot being in the margin band at the world's edge, is skipped),
 /// or the path's end — the mission goal, clamped into the window — when the path stays
-/// inside or never enters. When that point is blocked on `planning_map` (the window's
-/// planning map, under its own policy) it moves to the centre of the nearest free cell
-/// (breadth-first over face neighbours); not found when the window has no free cell.
-/// An empty path aims straight at the mission goal.
+/// inside or never enters. With `world` (the known map the window was cut from), a side of
+/// the window that lies on the world's edge is not shrunk: nothing lies beyond it to plan
+/// into, and a path running along a wall or the floor within `margin` of it would otherwise
+/// leave the shrunk box at the robot (seen on the authors' map: a gap between a trunk and the
+/// map's border wall at y < 1.5 put the goal 0.9 m from the robot, which held still until the
+/// stuck timer). When that point is blocked on `planning_map` (the window's planning map,
+/// under its own policy) it moves to the centre of the nearest free cell (breadth-first over
+/// face neighbours); not found when the window has no free cell. An empty path aims straight
+/// at the mission goal.
 LocalGoal local_goal(const std::vector<VecX>& global_path, const VecX& mission_goal,
-                     const OccupancyGrid& planning_map, double margin);
+                     const OccupancyGrid& planning_map, double margin, const OccupancyGrid* world = nullptr);
 
 }  // namespace canopy

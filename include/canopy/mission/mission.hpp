@@ -54,7 +54,7 @@ struct MissionConfig {
   WorkModel work;
   double robot_radius = 0.3;    ///< [m]
   VecX window_size;             ///< local window per axis [m]; empty: 20 m on every axis
-  double local_goal_margin = 1.5;     ///< local goal at least this far inside the window [m]
+  double local_goal_margin = 1.5;     ///< local goal at least this far inside the window, except on its sides on the world's edge [m]
   double local_goal_tolerance = 1.0;  ///< goal ball radius of local plans [m]
   double goal_tolerance = 1.0;        ///< mission success radius [m]
   /// What a local plan is asked to reach (docs/architecture.md, "Local objective").
