@@ -48,7 +48,6 @@ json vec_json(const VecX& v) { return std::vector<double>(v.data(), v.data() + v
 json plot_data(const FlyOutput& fly, const std::string& figure) {
   const GroundTruth& truth = *fly.truth;
   const SimResult& r = fly.result;
-  for (const auto& note : fly.notes) std::fprintf(stderr, "canopy: note: %s\n", note.c_str());
   json j;
   j["figure"] = figure;
   j["dim"] = truth.dim();

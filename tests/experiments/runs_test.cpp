@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "canopy/core/error.hpp"
@@ -273,6 +274,59 @@ TEST(RunFly, AMapMissionFlies) {
   world_job.unknown = UnknownPolicy::free;
   world_job.mission = mission;
   EXPECT_THROW(run_fly(world_job, lattices), InvalidArgument);
+}
+
+
+// With no mission given, a 3D world or map flies the data directory's missions/default3d.yaml
+// and a 2D one missions/default.yaml (what `canopy fly WORLD` does with no other flag; here
+// both name small lattices so the flights are a second long).
+TEST(RunFly, TheWorldsDimensionPicksTheDefaultMission) {
+  const fs::path data = fs::path(CANOPY_BINARY_DIR) / ("runs_test_data_" + std::to_string(getpid()));
+  fs::create_directories(data / "missions");
+  const fs::path tiny3d = data / "tiny3d.yaml";
+  std::ofstream(tiny3d) << "dim: 3\norder: 3\nvmax: 2\namax: 2\nrho: 10\nmax_duration: 20\npmax: 1\ntiled: true\n"
+                           "dispersion: both_ways\nsamples: 200\nseed: 1\nedge_factor: 2\nmax_vertices: 8\nfamily: [8]\n";
+  auto mission = [](const std::string& lattice) {
+    return "planner: lattice\nlattices: [" + lattice + "]\nmax_time: 1\nbudget_ms: 50\nrobot_radius: 0.2\n";
+  };
+  std::ofstream(data / "missions" / "default3d.yaml") << mission(tiny3d.string()) << "window_size: [6, 6, 4]\n";
+  std::ofstream(data / "missions" / "default.yaml") << mission(CANOPY_SOURCE_DIR "/data/lattices/test2d.yaml");
+  LatticeProvider lattices(CANOPY_BINARY_DIR "/lattice-cache");
+  FlyJob job;
+  job.data_dir = data.string();
+  World w;
+  w.dim = 3;
+  w.lower = VecX::Zero(3);
+  w.upper = VecX::Constant(3, 6.0);
+  w.start = VecX::Constant(3, 1.5);
+  w.goal = VecX::Constant(3, 4.5);
+  job.world = w;
+  const FlyOutput a = run_fly(job, lattices);
+  EXPECT_EQ(fs::path(a.mission_path), data / "missions" / "default3d.yaml");
+  EXPECT_EQ(a.result.start.size(), 3);
+  // A 3D map (start and goal from the map) too.
+  auto md = std::make_shared<MapData>();
+  md->grid = OccupancyGrid(3, VecX::Zero(3), 0.2, {30, 30, 30});
+  md->start = VecX::Constant(3, 1.5);
+  md->goal = VecX::Constant(3, 4.5);
+  FlyJob map_job;
+  map_job.data_dir = data.string();
+  map_job.map = md;
+  const FlyOutput b = run_fly(map_job, lattices);
+  EXPECT_EQ(fs::path(b.mission_path), data / "missions" / "default3d.yaml");
+  EXPECT_EQ(b.result.goal, *md->goal);
+  // A 2D world: the 2D default.
+  FlyJob flat;
+  flat.data_dir = data.string();
+  flat.world = World{};
+  flat.world->lower = v2(0, 0);
+  flat.world->upper = v2(10, 10);
+  flat.world->start = v2(2, 2);
+  flat.world->goal = v2(8, 8);
+  EXPECT_EQ(fs::path(run_fly(flat, lattices).mission_path), data / "missions" / "default.yaml");
+  // The installed data directory has both (and the 3D one flies 3D lattices: Mission3d tests).
+  EXPECT_TRUE(fs::exists(CANOPY_SOURCE_DIR "/data/missions/default3d.yaml"));
+  fs::remove_all(data);
 }
 
 }  // namespace
