@@ -17,6 +17,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "canopy/experiments/factory.hpp"
 #include "canopy/experiments/lattice_provider.hpp"
@@ -134,6 +135,15 @@ void check_mission(const World& w, const SimConfig& cfg, const SimResult& r) {
   EXPECT_EQ(rows, r.replans);
 }
 
+/// The lowest and highest z of the flown samples with x in [x_lo, x_hi] (inf, -inf when none).
+std::pair<double, double> z_range_over(const SimResult& r, double x_lo, double x_hi) {
+  std::pair<double, double> z{kInf, -kInf};
+  for (const auto& s : r.trajectory)
+    if (s.t <= r.mission_time + 1e-9 && s.state(0, 0) >= x_lo && s.state(0, 0) <= x_hi)
+      z = {std::min(z.first, s.state(0, 2)), std::max(z.second, s.state(0, 2))};
+  return z;
+}
+
 void report(const char* name, const SimResult& r) {
   std::printf("%s: %s in %.2f s, %.1f m, mean %.2f m/s, %llu replans, %llu failures, %llu family switches, "
               "min clearance %.3f m\n",
@@ -203,18 +213,16 @@ TEST(Mission3d, AWallToClimbOver) {
   const SimResult r = fly(w, cfg);
   report("wall", r);
   EXPECT_EQ(r.outcome, MissionOutcome::success) << r.message;
-  // It went over the wall: some sample above the wall top (plus the robot radius) at x in [14, 15].
-  double top = -kInf;
-  for (const auto& s : r.trajectory)
-    if (s.state(0, 0) >= 14 && s.state(0, 0) <= 15) top = std::max(top, s.state(0, 2));
-  EXPECT_GE(top, 3.5 + cfg.mission.robot_radius);
+  // It went over the wall: above the wall top (plus the robot radius) all along x in [14, 15].
+  EXPECT_GE(z_range_over(r, 14, 15).first, 3.5 + cfg.mission.robot_radius);
   check_mission(w, cfg, r);
 }
 
 TEST(Mission3d, UnderACrownAndOverALog) {
   World w = band_world();
   // A fallen log across the whole width at x = 10 (0.8 m high: climb over it) and, at x = 18, a
-  // row of crowns on trunks with a gap under them: the way is between 0.8 m and the crowns.
+  // row of touching crowns (z in [2.2, 4.8]) on thin trunks: the way is under them, between
+  // the trunks (or over them, through the 1.2 m under the ceiling).
   w.boxes = {{v3(9.6, 0, 0), v3(10.4, 12, 0.8)}};
   for (double y = 1; y < 12; y += 2.5) {
     w.trees.push_back({18.0, y, 0.2, 0.0, 3.5});
@@ -225,10 +233,10 @@ TEST(Mission3d, UnderACrownAndOverALog) {
   const SimResult r = fly(w, cfg);
   report("crown and log", r);
   EXPECT_EQ(r.outcome, MissionOutcome::success) << r.message;
-  double over_log = -kInf;
-  for (const auto& s : r.trajectory)
-    if (std::abs(s.state(0, 0) - 10.0) <= 0.4) over_log = std::max(over_log, s.state(0, 2));
-  EXPECT_GE(over_log, 0.8 + cfg.mission.robot_radius);
+  EXPECT_GE(z_range_over(r, 9.6, 10.4).first, 0.8 + cfg.mission.robot_radius);  // over the log
+  // Under the crowns, not through the narrower gap over them: below their bottom all along
+  // their extent in x.
+  EXPECT_LE(z_range_over(r, 16.7, 19.3).second, 2.2 - cfg.mission.robot_radius);
   check_mission(w, cfg, r);
 }
 
