@@ -28,8 +28,8 @@ def main(data_path, out_path):
     planners = d["planners"]
     ex = d["example"]
     three = "z_bounds" in ex
-    fig = plt.figure(figsize=(15, 13 if three else 10))
-    gs = fig.add_gridspec(4 if three else 3, 2, height_ratios=[1.1, 0.6, 1, 1] if three else [1.1, 1, 1])
+    fig = plt.figure(figsize=(15, 14.5 if three else 10))
+    gs = fig.add_gridspec(4 if three else 3, 2, height_ratios=[1.6, 0.7, 1, 1] if three else [1.1, 1, 1])
 
     # (a) example forest: top view (3D: and a side view below it)
     views = [(fig.add_subplot(gs[0, :]), 1)]
