@@ -165,6 +165,14 @@ void add_speed(CLI::App* b) {
                 "directory with the authors' trees_dispersion_0.6.yaml (a generated forest when absent)");
   c->add_option("--small-config", p->small_config, "config of the lattice-build benchmark")
       ->default_str("data/lattices/test2d.yaml");
+  c->add_option("--forest-lattice", p->forest_lattice,
+                "forests benchmark: this lattice's default member against the baseline of its limits")
+      ->default_str("data/lattices/trees2d.yaml");
+  c->add_option("--forest-vertices", p->forest_vertices,
+                "forests benchmark: the member with this many vertices (default: the lattice's default member)");
+  c->add_option("--forests", p->forests, "forests benchmark: seeded 60 x 60 m forests (plus the authors' map)")
+      ->capture_default_str();
+  c->add_option("--only", p->only, "run only these benchmarks: bvp build plans replanning forests");
   c->callback([f, p, repeats, seeds] {
     if (seeds->count()) p->repeats = *repeats;
     run_suite(*f, *p, run_speed, speed_output);

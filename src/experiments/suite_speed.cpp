@@ -1,13 +1,15 @@
 // speed: the micro-benchmarks run together and written as one table — BVP solves, a small
 // lattice build, single plans on the authors' forest map (or a generated forest when it is
-// absent) and the steps of a replanning loop. Wall-clock times are the measure here; they are
-// machine-dependent and never asserted on.
+// absent), the steps of a replanning loop, and single plans of the dense-clutter lattice
+// against the baseline on seeded forests (every plan verified). Wall-clock times are the
+// measure here; they are machine-dependent and never asserted on.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
 #include <random>
+#include <tuple>
 #include <tbb/task_arena.h>
 
 #include "canopy/bvp/bvp.hpp"
@@ -19,6 +21,7 @@
 #include "canopy/map/io.hpp"
 #include "canopy/mission/mission.hpp"
 #include "canopy/search/collision.hpp"
+#include "canopy/search/verify.hpp"
 #include "canopy/sim/sensor.hpp"
 #include "suite_internal.hpp"
 
@@ -185,6 +188,141 @@ struct SpeedRun {
         fmt::format("{}; {} inputs, dt {} s, u_max {}; {}", map_note, inputs, io.dt, io.u_max, status));
   }
 
+  /// The independent check of a plan: verify_plan on the raw map at the robot radius.
+  static bool verified(const char* who, const PlanResult& pr, const OccupancyGrid& raw, const PlanRequest& req,
+                       double radius, const Dynamics& dyn, std::string& findings) {
+    const auto add = [&](const std::string& f) { findings += (findings.empty() ? "" : "; ") + fmt::format("{}: {}", who, f); };
+    if (!pr.solved()) {
+      add(fmt::format("{} ({})", to_string(pr.status), pr.message));
+      return false;
+    }
+    VerifyOptions vo;
+    vo.robot_radius = radius;
+    vo.order = dyn.order;
+    vo.limits = dyn.limits;
+    vo.goal = req.goal.position;
+    vo.goal_tolerance = req.goal.tolerance;
+    vo.start = req.start.pos();
+    const VerifyReport rep = verify_plan(pr.trajectory, raw, vo);
+    for (const auto& f : rep.findings) add(f);
+    return rep.ok;
+  }
+
+  /// 5. Single plans through seeded 60 x 60 m forests (and the authors' map when given): the
+  ///    dense-clutter lattice's default member at the mission's epsilon against the baseline
+  ///    of the same limits (baseline_planner_options), both verified; per map the ratios of
+  ///    flight time and of planning time, lattice over baseline.
+  void forests() {
+    const std::string lattice_path =
+        p.forest_lattice.empty() ? data_file("lattices/trees2d.yaml").string() : p.forest_lattice;
+    const auto flat = lattices.get(lattice_path);
+    const Dynamics& dyn = flat->params.dynamics;
+    if (dyn.dim != 2) throw InvalidArgument(fmt::format("{}: forest_lattice: the forests are 2D, {} is {}D", kSuite, lattice_path, dyn.dim));
+    PlannerSpec spec = mission.planner;
+    spec.lattices = {lattice_path};
+    spec.kind = PlannerKind::lattice;
+    spec.vertices = p.forest_vertices;  // 0: the default member
+    const std::size_t member = p.forest_vertices ? p.forest_vertices : flat->default_member();
+    const auto lattice_planner = make_planner(spec, lattices);
+    spec.kind = PlannerKind::input_sampling;
+    const auto baseline = make_planner(spec, lattices);
+    const InputSamplingOptions bo = baseline_planner_options(spec, lattices);
+    PlannerSpec peer_spec = spec;
+    peer_spec.baseline.u_max = std::min(bo.u_max, dyn.limits.vmax / (2 * bo.dt * bo.dt));
+    const auto peer = make_planner(peer_spec, lattices);
+    res.forest_baseline_u_max = bo.u_max;
+    res.forest_peer_u_max = baseline_planner_options(peer_spec, lattices).u_max;
+    const double radius = 0.3;
+    struct Map {
+      std::string name;
+      OccupancyGrid raw;
+      VecX start, goal;
+      std::size_t trees = 0;
+    };
+    std::vector<Map> maps;
+    for (int i = 0; i < p.forests; ++i) {
+      ForestConfig fc;
+      fc.lower = v2(0, 0);
+      fc.upper = v2(60, 60);
+      fc.seed = p.first_seed + static_cast<std::uint64_t>(i);
+      fc.density = {DensitySpec::Kind::trees_per_m2, 0.055};  // ~200 trunks, gaps of 1-3 m at radius 0.3
+      fc.start = v2(3, 30);
+      fc.goal = v2(57, 30);
+      const World w = generate_forest(fc);
+      maps.push_back({fmt::format("forest seed {}", fc.seed), rasterize(w, 0.05), *fc.start, *fc.goal, w.trees.size()});
+    }
+    const std::string ref = p.reference_dir.empty() ? "" : p.reference_dir + "/trees_dispersion_0.6.yaml";
+    if (!ref.empty() && std::filesystem::exists(ref)) {
+      MapData md = load_map(ref);
+      maps.push_back({"authors' trees_dispersion_0.6.yaml", md.grid, md.start ? *md.start : v2(2, 5),
+                      md.goal ? *md.goal : v2(78, 5), 0});
+    }
+    int both = 0, both_peer = 0;
+    for (const auto& m : maps) {
+      const OccupancyGrid map = planning_map(m.raw, radius);
+      const ClearanceField field(map);
+      PlanRequest req;
+      req.map = &map;
+      req.clearance = &field;
+      req.start = State::at_rest(m.start, dyn.order);
+      req.goal.position = m.goal;
+      req.goal.tolerance = 1.0;
+      req.budget.work_units = 50e6;
+      SpeedForestRun run;
+      run.map = m.name;
+      run.trees = m.trees;
+      const PlanResult a = lattice_planner->plan(req);
+      const PlanResult b = baseline->plan(req);
+      const PlanResult c = peer->plan(req);
+      run.lattice_verified = verified("lattice", a, m.raw, req, radius, dyn, run.findings);
+      run.baseline_verified = verified("baseline", b, m.raw, req, radius, dyn, run.findings);
+      run.peer_verified = verified("vmax-grid baseline", c, m.raw, req, radius, dyn, run.findings);
+      run.lattice_ms = a.stats.time_ms;
+      run.baseline_ms = b.stats.time_ms;
+      run.peer_ms = c.stats.time_ms;
+      run.lattice_expansions = a.stats.expansions;
+      run.baseline_expansions = b.stats.expansions;
+      run.peer_expansions = c.stats.expansions;
+      if (run.lattice_verified) run.lattice_duration = a.trajectory.duration();
+      if (run.baseline_verified) run.baseline_duration = b.trajectory.duration();
+      if (run.peer_verified) run.peer_duration = c.trajectory.duration();
+      const int k = static_cast<int>(res.forests.size());
+      for (const auto& [name, pr, ok] : {std::tuple{"forests.lattice", &a, run.lattice_verified},
+                                         std::tuple{"forests.input-sampling", &b, run.baseline_verified},
+                                         std::tuple{"forests.input-sampling-vmax-grid", &c, run.peer_verified}}) {
+        sample(name, k, *pr);
+        res.samples.back().success = ok;
+      }
+      auto ratios = [&](const char* suffix, bool ok, double duration, double ms) {
+        if (!run.lattice_verified || !ok) return false;
+        res.samples.push_back({fmt::format("forests.flight-time ratio{}", suffix), k, true,
+                               run.lattice_duration / duration, "lattice/baseline"});
+        res.samples.push_back({fmt::format("forests.planning-time ratio{}", suffix), k, true,
+                               run.lattice_ms / std::max(ms, 1e-6), "lattice/baseline"});
+        return true;
+      };
+      both += ratios("", run.baseline_verified, run.baseline_duration, run.baseline_ms);
+      both_peer += ratios(" (vmax grid)", run.peer_verified, run.peer_duration, run.peer_ms);
+      res.forests.push_back(run);
+    }
+    const std::string what = fmt::format("{} member of {} vertices{}, epsilon {}; {} maps (60x60 m forests, radius "
+                                         "0.3 m{})",
+                                         std::filesystem::path(lattice_path).filename().string(), member,
+                                         p.forest_vertices ? "" : " (default)", spec.epsilon, maps.size(),
+                                         maps.size() > static_cast<std::size_t>(p.forests) ? ", and the authors' map" : "");
+    row("forests.lattice", "ms", what + "; solved = verified");
+    row("forests.input-sampling", "ms",
+        fmt::format("baseline of the same limits (baseline_planner_options: u_max {:.3g}); solved = verified", bo.u_max));
+    row("forests.input-sampling-vmax-grid", "ms",
+        fmt::format("the same with u_max {:.3g} = vmax / (2 dt^2): cruises at vmax; solved = verified",
+                    res.forest_peer_u_max));
+    row("forests.flight-time ratio", "lattice/baseline", fmt::format("maps both planners solved: {} of {}", both, maps.size()));
+    row("forests.planning-time ratio", "lattice/baseline", fmt::format("maps both planners solved: {} of {}", both, maps.size()));
+    const std::string peer_note = fmt::format("against the vmax-grid baseline; maps both solved: {} of {}", both_peer, maps.size());
+    row("forests.flight-time ratio (vmax grid)", "lattice/baseline", peer_note);
+    row("forests.planning-time ratio (vmax grid)", "lattice/baseline", peer_note);
+  }
+
   /// 4. Replanning steps: sensor update + one cycle of the replanning loop with the adaptive
   ///    planner in a generated forest (work-budgeted, so every repeat does the same work).
   void replanning() {
@@ -225,6 +363,10 @@ struct SpeedRun {
 void SpeedParams::validate() const {
   suite_detail::require_threads(kSuite, threads);
   if (repeats) suite_detail::require_at_least_one(kSuite, "repeats", *repeats);
+  suite_detail::require_at_least_one(kSuite, "forests", forests);
+  for (const auto& n : only)
+    if (n != "bvp" && n != "build" && n != "plans" && n != "replanning" && n != "forests")
+      throw InvalidArgument(fmt::format("{}: only: no benchmark '{}' (known: bvp, build, plans, replanning, forests)", kSuite, n));
 }
 
 SpeedResult run_speed(const SpeedParams& p, LatticeProvider& lattices, const SuiteProgress& progress) {
@@ -232,10 +374,22 @@ SpeedResult run_speed(const SpeedParams& p, LatticeProvider& lattices, const Sui
   SpeedResult res;
   res.params = p;
   res.lattice = p.lattice.empty() ? data_file("lattices/fig2.yaml").string() : p.lattice;
-  SpeedRun run{p, lattices, res, lattices.get(res.lattice), p.mission ? *p.mission : default_mission()};
+  const auto selected = [&](const char* name) {
+    return p.only.empty() || std::find(p.only.begin(), p.only.end(), name) != p.only.end();
+  };
+  // The plan lattice only when a benchmark of it runs (building one can take minutes).
+  const bool uses_lattice = selected("bvp") || selected("plans") || selected("replanning");
+  SpeedRun run{p, lattices, res, uses_lattice ? lattices.get(res.lattice) : nullptr,
+               p.mission ? *p.mission : default_mission()};
   suite_detail::with_threads(p.threads, [&] {
-    const std::vector<void (SpeedRun::*)()> steps{&SpeedRun::bvp, &SpeedRun::build, &SpeedRun::plans,
-                                                  &SpeedRun::replanning};
+    const std::vector<std::pair<std::string, void (SpeedRun::*)()>> all{{"bvp", &SpeedRun::bvp},
+                                                                        {"build", &SpeedRun::build},
+                                                                        {"plans", &SpeedRun::plans},
+                                                                        {"replanning", &SpeedRun::replanning},
+                                                                        {"forests", &SpeedRun::forests}};
+    std::vector<void (SpeedRun::*)()> steps;
+    for (const auto& [name, step] : all)
+      if (selected(name.c_str())) steps.push_back(step);
     for (std::size_t i = 0; i < steps.size(); ++i) {
       (run.*steps[i])();
       if (progress) progress(kSuite, i + 1, steps.size());
@@ -286,6 +440,40 @@ SuiteOutput speed_output(const SpeedResult& res) {
   }
   out.summary = {{"suite", kSuite}, {"lattice", res.lattice}, {"rows", rows}};
   out.text = "speed: wall-clock medians (machine-dependent; compare ratios, not absolute numbers)\n" + table.markdown();
+  if (!res.forests.empty()) {
+    Table ft({"map", "trees", "lattice flight s", "baseline flight s", "flight ratio", "lattice ms", "baseline ms",
+              "lattice expansions", "baseline expansions",
+              fmt::format("vmax-grid baseline (u_max {:.3g}) flight s", res.forest_peer_u_max), "vmax-grid ms"});
+    json fj = json::array();
+    for (const auto& f : res.forests) {
+      const bool both = f.lattice_verified && f.baseline_verified;
+      ft.add({f.map, f.trees ? std::to_string(f.trees) : "-",
+              f.lattice_verified ? fmt::format("{:.2f}", f.lattice_duration) : "not verified",
+              f.baseline_verified ? fmt::format("{:.2f}", f.baseline_duration) : "not verified",
+              both ? fmt::format("{:.3f}", f.lattice_duration / f.baseline_duration) : "-",
+              fmt::format("{:.3g}", f.lattice_ms), fmt::format("{:.3g}", f.baseline_ms),
+              std::to_string(f.lattice_expansions), std::to_string(f.baseline_expansions),
+              f.peer_verified ? fmt::format("{:.2f}", f.peer_duration) : "not verified", fmt::format("{:.3g}", f.peer_ms)});
+      fj.push_back({{"map", f.map},
+                    {"trees", f.trees},
+                    {"lattice_verified", f.lattice_verified},
+                    {"baseline_verified", f.baseline_verified},
+                    {"lattice_duration", json_number(f.lattice_duration)},
+                    {"baseline_duration", json_number(f.baseline_duration)},
+                    {"lattice_ms", json_number(f.lattice_ms)},
+                    {"baseline_ms", json_number(f.baseline_ms)},
+                    {"lattice_expansions", f.lattice_expansions},
+                    {"baseline_expansions", f.baseline_expansions},
+                    {"peer_verified", f.peer_verified},
+                    {"peer_duration", json_number(f.peer_duration)},
+                    {"peer_ms", json_number(f.peer_ms)},
+                    {"findings", f.findings}});
+    }
+    out.summary["forests"] = fj;
+    out.text += "\nforests: single plans, lattice default member vs baseline (every plan verified)\n" + ft.markdown();
+    for (const auto& f : res.forests)
+      if (!f.findings.empty()) out.text += fmt::format("{}: {}\n", f.map, f.findings);
+  }
   return out;
 }
 

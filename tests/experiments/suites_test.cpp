@@ -433,3 +433,58 @@ TEST(ForestWorlds, ReadsGeneratorConfigsOfForestsOnly) {
 
 }  // namespace
 }  // namespace canopy
+
+namespace canopy {
+namespace {
+
+TEST(SpeedSuite, ForestsBenchmarkVerifiesEveryPlanAndReportsRatiosOfMapsBothSolve) {
+  SpeedParams p;
+  p.forest_lattice = kLattice;
+  p.forests = 2;
+  p.only = {"forests"};
+  p.threads = 1;
+  p.mission = test_mission();
+  const SpeedResult r = run_speed(p, provider());
+  ASSERT_EQ(r.forests.size(), 2u);
+  std::size_t both = 0;
+  for (const auto& f : r.forests) {
+    EXPECT_GT(f.trees, 100u) << f.map;  // ~200 trunks on 60 x 60 m
+    // A verified plan flies 54 m at most sqrt(2) vmax (3 m/s per axis): >= 12.7 s.
+    if (f.lattice_verified) {
+      EXPECT_GE(f.lattice_duration, 54.0 / (3.0 * std::sqrt(2.0)));
+    } else {
+      EXPECT_FALSE(std::isfinite(f.lattice_duration));
+    }
+    if (f.baseline_verified) {
+      EXPECT_GE(f.baseline_duration, 54.0 / (3.0 * std::sqrt(2.0)));
+    }
+    both += f.lattice_verified && f.baseline_verified;
+  }
+  std::size_t ratios = 0;
+  for (const auto& s : r.samples) {
+    EXPECT_TRUE(s.bench.rfind("forests.", 0) == 0) << "only the forests benchmark ran: " << s.bench;
+    if (s.bench == "forests.flight-time ratio") {
+      ++ratios;
+      EXPECT_GT(s.value, 0.0);
+    }
+  }
+  EXPECT_EQ(ratios, both);
+  EXPECT_GE(both, 1u) << "the test lattice and the baseline should both cross at least one forest";
+  const SuiteOutput o = speed_output(r);
+  EXPECT_EQ(o.summary["forests"].size(), 2u);
+  EXPECT_NE(o.text.find("forests: single plans"), std::string::npos);
+}
+
+TEST(SpeedSuite, RejectsUnknownBenchmarksAndNoForests) {
+  SpeedParams p;
+  p.only = {"forests", "bvpp"};
+  EXPECT_THROW(p.validate(), InvalidArgument);
+  p.only = {"forests"};
+  p.forests = 0;
+  EXPECT_THROW(p.validate(), InvalidArgument);
+  p.forests = 1;
+  EXPECT_NO_THROW(p.validate());
+}
+
+}  // namespace
+}  // namespace canopy

@@ -269,6 +269,14 @@ struct SpeedParams {
   int threads = 0;
   /// The baseline's spec and the replanning benchmark's mission settings; unset: default_mission().
   std::optional<MissionFile> mission;
+  /// The forests benchmark: this lattice's default member (at the mission's epsilon) against
+  /// the baseline of the same limits on `forests` seeded 60 x 60 m forests (and the authors'
+  /// map when reference_dir has it); "": data_file("lattices/trees2d.yaml").
+  std::string forest_lattice;
+  std::size_t forest_vertices = 0;  ///< the member searched; 0: the lattice's default member
+  int forests = 8;
+  /// Run only these benchmarks ("bvp", "build", "plans", "replanning", "forests"); empty: all.
+  std::vector<std::string> only;
   void validate() const;
 };
 
@@ -288,9 +296,28 @@ struct SpeedBenchmark {
   std::string bench, unit, note;
 };
 
+/// One map of the forests benchmark: both planners' plans, verified independently.
+struct SpeedForestRun {
+  std::string map;  ///< "forest seed N" or the authors' map
+  std::size_t trees = 0;
+  bool lattice_verified = false, baseline_verified = false;  ///< solved and passed verify_plan
+  double lattice_duration = kInf, baseline_duration = kInf;  ///< flight time of the plan [s]
+  double lattice_ms = kInf, baseline_ms = kInf;              ///< wall time of the plan call
+  std::uint64_t lattice_expansions = 0, baseline_expansions = 0;
+  /// The baseline again with u_max = vmax / (2 dt^2) (at most the shared cap): the jerk input
+  /// whose up-hold-down sequence ends exactly at vmax, so its velocity grid can cruise at the
+  /// limit (the shared configuration's u_max = amax / dt may not: trees2d cruises at 1.2 of 2 m/s).
+  bool peer_verified = false;
+  double peer_duration = kInf, peer_ms = kInf;
+  std::uint64_t peer_expansions = 0;
+  std::string findings;  ///< per planner: why a plan was not solved, or what verify_plan found
+};
+
 struct SpeedResult {
   SpeedParams params;
   std::string lattice;
+  std::vector<SpeedForestRun> forests;
+  double forest_baseline_u_max = 0, forest_peer_u_max = 0;  ///< jerk inputs of the two baselines
   std::vector<SpeedSample> samples;
   std::vector<SpeedBenchmark> benchmarks;
 };
