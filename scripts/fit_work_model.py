@@ -1,19 +1,20 @@
 #!/usr/bin/python3
-"""Fit canopy's work model to measured plan times.
+"""Check canopy's work model against measured plan times.
 
 Reads the log.csv of one or more `canopy fly -o DIR` runs (work timing: every row holds the
-work counts of one plan and the measured wall time of the plan call), fits
+work counts of one plan, its charged planning time `planning_ms` = work units x ms_per_check,
+and the measured wall time `wall_ms` of the plan call). Runs are grouped by their directory
+name up to the last '-' (adaptive-1, adaptive-2 -> adaptive).
 
-    wall_ms ~ c0 + c_check * collision_checks + c_bvp * online_bvps + c_gen * generated
-              + c_bound * bound_tests + c_field * field_cells
+Prints, per group: plans, total wall and charged time, the measured cost of one work unit
+(total wall / total units, to compare with ms_per_check), and the median per-plan ratio
+charged / wall. Equal ratios across planners mean the model charges them fairly relative to
+each other, whatever its absolute scale. Then an ordinary least-squares fit of wall_ms on the
+counts (with an intercept), for information: on a shared, loaded machine the counts are
+correlated (checks with generated states, BVPs with bound tests) and the fit is ill-conditioned,
+so its weights are not used as they are (docs/results.md, "Work model").
 
-by least squares (non-negative: a coefficient that would come out negative is dropped and the
-rest refitted), and prints the fit as weights in collision-check equivalents (the form of
-WorkModel in include/canopy/search/planner.hpp), its R^2, and per run group (the directory
-name up to its last '-') the median ratio of charged planning time (the planning_ms column,
-i.e. the work model in force) to measured wall time.
-
-Usage: scripts/fit_work_model.py DIR [DIR ...] [--markdown]
+Usage: scripts/fit_work_model.py [--markdown] DIR [DIR ...]
 """
 import csv
 import statistics
@@ -22,31 +23,12 @@ import sys
 import numpy as np
 
 TERMS = ["collision_checks", "online_bvps", "generated", "bound_tests", "field_cells"]
+WEIGHTS = {"collision_checks": 1.0, "online_bvps": 70.0, "generated": 6.0, "bound_tests": 1.0, "field_cells": 0.1}
 
 
 def read_rows(directory):
-    rows = []
     with open(f"{directory}/log.csv") as f:
-        for r in csv.DictReader(f):
-            if r["status"] == "not_planned":
-                continue
-            wall = float(r["wall_ms"])
-            if not np.isfinite(wall):
-                continue
-            rows.append(r)
-    return rows
-
-
-def nnls_fit(x, y):
-    """Least squares with the coefficients of dropped columns fixed at 0 until all are >= 0."""
-    active = list(range(x.shape[1]))
-    while True:
-        coef, *_ = np.linalg.lstsq(x[:, active], y, rcond=None)
-        if (coef >= 0).all() or len(active) == 1:
-            full = np.zeros(x.shape[1])
-            full[active] = np.maximum(coef, 0)
-            return full
-        active.pop(int(np.argmin(coef)))
+        return [r for r in csv.DictReader(f) if r["status"] != "not_planned" and np.isfinite(float(r["wall_ms"]))]
 
 
 def main(argv):
@@ -55,37 +37,33 @@ def main(argv):
     if not dirs:
         sys.exit(__doc__)
     groups = {}
-    all_rows = []
     for d in dirs:
-        rows = read_rows(d)
         name = d.rstrip("/").split("/")[-1]
-        group = name.rsplit("-", 1)[0] if "-" in name else name
-        groups.setdefault(group, []).extend(rows)
+        groups.setdefault(name.rsplit("-", 1)[0] if "-" in name else name, []).extend(read_rows(d))
+    sep = "|" if markdown else " "
+    header = ["group", "plans", "wall ms total", "charged ms total", "measured us per work unit",
+              "median charged/wall per plan", "total charged/wall"]
+    print(sep + f" {sep} ".join(header) + sep)
+    if markdown:
+        print("|" + "---|" * len(header))
+    all_rows = []
+    for g, rows in sorted(groups.items()):
         all_rows.extend(rows)
+        wall = np.array([float(r["wall_ms"]) for r in rows])
+        charged = np.array([float(r["planning_ms"]) for r in rows])
+        units = np.array([sum(WEIGHTS[t] * float(r[t]) for t in TERMS) for r in rows])
+        ok = wall > 0
+        median = statistics.median(charged[ok] / wall[ok]) if ok.any() else float("nan")
+        cells = [g, str(len(rows)), f"{wall.sum():.1f}", f"{charged.sum():.1f}",
+                 f"{wall.sum() / max(units.sum(), 1) * 1e3:.4f}", f"{median:.2f}", f"{charged.sum() / wall.sum():.2f}"]
+        print(sep + f" {sep} ".join(cells) + sep)
     y = np.array([float(r["wall_ms"]) for r in all_rows])
     x = np.array([[1.0] + [float(r[t]) for t in TERMS] for r in all_rows])
-    coef = nnls_fit(x, y)
+    coef, *_ = np.linalg.lstsq(x, y, rcond=None)
     pred = x @ coef
     r2 = 1 - np.sum((y - pred) ** 2) / np.sum((y - y.mean()) ** 2)
-    per_check = coef[1]
-    print(f"{len(all_rows)} plans from {len(dirs)} runs; R^2 = {r2:.3f}")
-    print(f"intercept {coef[0]:.4f} ms per plan; {per_check * 1e3:.3f} us per collision check")
-    if per_check > 0:
-        for t, c in zip(TERMS[1:], coef[2:]):
-            print(f"  {t}: {c * 1e3:.3f} us = {c / per_check:.2f} checks")
-    sep = "|" if markdown else " "
-    print()
-    print(f"{sep} group {sep} plans {sep} median charged/wall {sep} median fitted/wall {sep} wall ms total {sep} charged ms total {sep}")
-    if markdown:
-        print("|---|---|---|---|---|---|")
-    for g, rows in sorted(groups.items()):
-        w = np.array([float(r["wall_ms"]) for r in rows])
-        c = np.array([float(r["planning_ms"]) for r in rows])
-        f = np.array([[1.0] + [float(r[t]) for t in TERMS] for r in rows]) @ coef
-        ok = w > 0
-        ratio = statistics.median(c[ok] / w[ok]) if ok.any() else float("nan")
-        fratio = statistics.median(f[ok] / w[ok]) if ok.any() else float("nan")
-        print(f"{sep} {g} {sep} {len(rows)} {sep} {ratio:.2f} {sep} {fratio:.2f} {sep} {w.sum():.1f} {sep} {c.sum():.1f} {sep}")
+    print(f"\nOLS over {len(all_rows)} plans (R^2 {r2:.2f}): intercept {coef[0]:.3f} ms; "
+          + ", ".join(f"{t} {c * 1e3:.4f} us" for t, c in zip(TERMS, coef[1:])))
 
 
 if __name__ == "__main__":

@@ -85,6 +85,7 @@ class InputSpace {
     if (!self->primitive(parent, self->inputs()[k], seg_, speed_)) return false;
     return checker->segment_free(*map, seg_, VecX::Zero(parent.dim()), speed_, st.collision_checks);
   }
+  static bool graph_edge(std::uint32_t) { return true; }  // every primitive is one
   void append(const State& parent, std::uint32_t k, Trajectory& out) const {
     PolySegment p;
     double sp = 0;

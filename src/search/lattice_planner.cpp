@@ -95,6 +95,8 @@ class LatticeSpace {
                                  st.collision_checks);
   }
 
+  /// A lattice edge (not the start connection).
+  static bool graph_edge(std::uint32_t eid) { return !(eid & kStartBit); }
   void append(const Payload& parent, std::uint32_t eid, Trajectory& out) const {
     if (eid & kStartBit) {
       out.append((*start_edges)[eid & kIdMask].segment.translated(anchor));

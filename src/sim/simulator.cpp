@@ -126,6 +126,10 @@ SimResult simulate(const World& world, Planner& planner, const SimConfig& cfg, c
     if (rec.planned && is_timeout(rec.event, rec.status)) ++r.timeouts;
     if (rec.planned && rec.status != PlanStatus::solved) ++r.failures;
     if (!rec.committed) ++r.fallbacks;
+    if (rec.committed) {
+      ++r.committed;
+      r.committed_with_graph_edges += rec.plan_graph_edges > 0;
+    }
     r.collision_checks += rec.collision_checks;
     r.planning_ms_total += rec.planning_ms;
     r.log.push_back(std::move(row));
@@ -192,7 +196,7 @@ void write_log_csv(const SimResult& r, const std::string& path) {
   if (d == 3) out << ",local_goal_z";
   out << ",dispersion,vertices,family,level,status,committed,event,planning_ms,wall_ms,budget_ms,collision_checks,"
          "expansions,vmax,amax,period,revealed,decision,online_bvps,generated,no_progress,global_length,bound_tests,"
-         "field_cells\n";
+         "field_cells,graph_edges\n";
   for (const auto& row : r.log) {
     const auto& rec = row.record;
     out << rec.index << ',' << num(rec.time) << ',' << num(rec.plan_start);
@@ -208,7 +212,7 @@ void write_log_csv(const SimResult& r, const std::string& path) {
         << ',' << rec.collision_checks << ',' << rec.expansions << ',' << num(rec.vmax) << ',' << num(rec.amax) << ','
         << num(rec.period) << ',' << row.revealed << ',' << csv_quote(row.decision) << ',' << rec.online_bvps << ','
         << rec.generated << ',' << (rec.no_progress ? 1 : 0) << ',' << num(rec.global_length) << ',' << rec.bound_tests
-        << ',' << rec.field_cells << '\n';
+        << ',' << rec.field_cells << ',' << rec.plan_graph_edges << '\n';
   }
 }
 
@@ -242,6 +246,8 @@ std::string summary_json(const SimResult& r, int indent) {
   j["timeouts"] = r.timeouts;
   j["failures"] = r.failures;
   j["fallbacks"] = r.fallbacks;
+  j["committed_plans"] = r.committed;
+  j["committed_with_graph_edges"] = r.committed_with_graph_edges;
   j["dispersion_switches"] = r.dispersion_switches;
   j["family_switches"] = r.family_switches;
   j["collision_checks"] = r.collision_checks;

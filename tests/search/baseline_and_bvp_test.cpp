@@ -124,6 +124,7 @@ TEST(InputSampling, PlansValidTrajectoriesWithEqualCostUnderBothHeuristics) {
       EXPECT_TRUE(rep.ok) << rep.summary();
       // every primitive lasts dt and costs (rho + |u|^2) dt
       EXPECT_NEAR(res.trajectory.duration(), res.trajectory.size() * 1.0, 1e-9);
+      EXPECT_EQ(res.stats.plan_graph_edges, res.trajectory.size()) << "no shots here: every segment is a primitive";
       EXPECT_GE(res.cost, 10.0 * res.trajectory.duration() - 1e-9);
       cost[h] = res.cost;
     }
@@ -217,6 +218,9 @@ TEST(LatticePlannerBvp, MovingStartConnectsByOnlineBvps) {
     const PlanResult res = planner.plan(r);
     ASSERT_TRUE(res.solved()) << res.message;
     EXPECT_GT(res.stats.online_bvps, 0u);
+    // A moving start is no vertex: the first segment is the start connection, not a graph edge.
+    EXPECT_GE(res.stats.plan_graph_edges, 1u);
+    EXPECT_EQ(res.stats.plan_graph_edges + 1, res.trajectory.size());
     const State s0 = res.trajectory.state_at(0, 3);
     EXPECT_LT(s0.max_abs_diff(r.start), 1e-6);
     const VerifyReport rep = check(res, raw, 0.2, planner, r);

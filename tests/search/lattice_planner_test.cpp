@@ -77,6 +77,7 @@ TEST(LatticePlanner, FindsTheCheapestPathOnAHandMadeGraph) {
     ASSERT_TRUE(res.solved()) << res.message;
     EXPECT_NEAR(res.cost, 22.0, 1e-12);
     EXPECT_EQ(res.trajectory.size(), 2u);
+    EXPECT_EQ(res.stats.plan_graph_edges, 2u);  // the start is vertex a: no start connection
     // anchored at the start: the path goes through (1+1, 2-1)
     EXPECT_NEAR(res.trajectory.eval(0, 1.0)[1], 1.0, 1e-12);
     expect_valid_plan(res, raw, 0.2, planner.dynamics(), req);
@@ -284,4 +285,5 @@ TEST(LatticePlanner, StartInsideTheGoalRegionGivesAZeroLengthPlan) {
   ASSERT_TRUE(res.solved());
   EXPECT_EQ(res.cost, 0.0);
   EXPECT_EQ(res.trajectory.duration(), 0.0);
+  EXPECT_EQ(res.stats.plan_graph_edges, 0u);
 }

@@ -249,6 +249,7 @@ class AStarCore {
         traj.append(shots_[n.edge & ~kShotBit]);
         continue;
       }
+      if (space.graph_edge(n.edge)) ++res.stats.plan_graph_edges;
       space.append(nodes_[n.parent].payload, n.edge, traj);
     }
     if (traj.empty()) {

@@ -101,6 +101,9 @@ struct PlanStats {
   std::uint64_t bound_tests = 0;       ///< lower-bound tests of start candidates
   std::uint64_t shots = 0;             ///< final-segment BVPs tried
   std::uint64_t field_cells = 0;       ///< cells visited by the obstacle-aware heuristic's field
+  /// Graph edges in the returned plan: lattice edges (not the start connection, not a final
+  /// shot) or the baseline's primitives. 0 for a plan that is one start BVP or one shot.
+  std::uint32_t plan_graph_edges = 0;
   double time_ms = 0;                  ///< wall-clock time of plan()
   std::size_t peak_workspace = 0;      ///< largest number of states held (open + closed)
 };

@@ -61,6 +61,9 @@ struct SimResult {
   double mean_speed = 0, max_speed = 0;
   double min_clearance = kInf;  ///< smallest obstacle distance minus robot radius along the flown path [m]
   std::uint64_t replans = 0, timeouts = 0, failures = 0, fallbacks = 0;
+  /// Committed plans with at least one graph edge (a lattice edge or a baseline primitive),
+  /// against committed plans that are one start connection or one final shot.
+  std::uint64_t committed_with_graph_edges = 0, committed = 0;
   std::uint64_t dispersion_switches = 0, family_switches = 0;
   std::uint64_t collision_checks = 0;
   double planning_ms_total = 0;
