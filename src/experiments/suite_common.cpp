@@ -11,6 +11,7 @@
 #include "canopy/core/error.hpp"
 #include "canopy/experiments/data.hpp"
 #include "canopy/experiments/factory.hpp"
+#include "canopy/search/verify.hpp"
 #include "suite_internal.hpp"
 
 namespace canopy {
@@ -22,6 +23,20 @@ void write_suite_output(const SuiteOutput& o, const std::filesystem::path& dir) 
   write_text_file(dir / "summary.json", o.summary.dump(2) + "\n");
   write_text_file(dir / "table.md", o.text);
   for (const auto& f : o.figures) write_text_file(dir / (f.name + ".json"), f.data.dump() + "\n");
+}
+
+bool suite_detail::verify_for_request(const Trajectory& plan, const OccupancyGrid& raw, const PlanRequest& req,
+                                      double radius, const Dynamics& dyn, std::string& findings, const std::string& who) {
+  VerifyOptions vo;
+  vo.robot_radius = radius;
+  vo.order = dyn.order;
+  vo.limits = dyn.limits;
+  vo.goal = req.goal.position;
+  vo.goal_tolerance = req.goal.tolerance;
+  vo.start = req.start.pos();
+  const VerifyReport rep = verify_plan(plan, raw, vo);
+  for (const auto& f : rep.findings) findings += (findings.empty() ? "" : "; ") + (who.empty() ? f : who + ": " + f);
+  return rep.ok;
 }
 
 MissionFile default_mission() { return read_mission_file(data_file("missions/default.yaml").string()); }

@@ -47,16 +47,7 @@ double path_length(const Trajectory& t) {
 /// The independent check of an accepted plan on the raw map.
 void verify(const Trajectory& plan, const OccupancyGrid& raw, const PlanRequest& req, const DispersionSweepParams& p,
             const Dynamics& dyn, DispersionRun& run) {
-  VerifyOptions vo;
-  vo.robot_radius = p.robot_radius;
-  vo.order = dyn.order;
-  vo.limits = dyn.limits;
-  vo.goal = req.goal.position;
-  vo.goal_tolerance = p.goal_tolerance;
-  vo.start = req.start.pos();
-  const VerifyReport rep = verify_plan(plan, raw, vo);
-  run.verified = rep.ok;
-  for (const auto& f : rep.findings) run.verify_findings += (run.verify_findings.empty() ? "" : "; ") + f;
+  run.verified = suite_detail::verify_for_request(plan, raw, req, p.robot_radius, dyn, run.verify_findings);
 }
 
 }  // namespace

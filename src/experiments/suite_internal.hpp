@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "canopy/experiments/suites.hpp"
+#include "canopy/search/planner.hpp"
 
 namespace canopy::suite_detail {
 
@@ -15,6 +16,12 @@ inline VecX v2(double x, double y) {
   v << x, y;
   return v;
 }
+
+/// The suites' independent check of a plan for `req`: verify_plan on the raw map at `radius`,
+/// with the limits and order of `dyn`, the request's start and its goal ball. Appends each
+/// finding to `findings` ("; "-separated, prefixed "WHO: " when `who` is not empty).
+bool verify_for_request(const Trajectory& plan, const OccupancyGrid& raw, const PlanRequest& req, double radius,
+                        const Dynamics& dyn, std::string& findings, const std::string& who = "");
 
 /// Runs `f` with at most `threads` worker threads (all when <= 0).
 void with_threads(int threads, const std::function<void()>& f);

@@ -191,21 +191,11 @@ struct SpeedRun {
   /// The independent check of a plan: verify_plan on the raw map at the robot radius.
   static bool verified(const char* who, const PlanResult& pr, const OccupancyGrid& raw, const PlanRequest& req,
                        double radius, const Dynamics& dyn, std::string& findings) {
-    const auto add = [&](const std::string& f) { findings += (findings.empty() ? "" : "; ") + fmt::format("{}: {}", who, f); };
     if (!pr.solved()) {
-      add(fmt::format("{} ({})", to_string(pr.status), pr.message));
+      findings += (findings.empty() ? "" : "; ") + fmt::format("{}: {} ({})", who, to_string(pr.status), pr.message);
       return false;
     }
-    VerifyOptions vo;
-    vo.robot_radius = radius;
-    vo.order = dyn.order;
-    vo.limits = dyn.limits;
-    vo.goal = req.goal.position;
-    vo.goal_tolerance = req.goal.tolerance;
-    vo.start = req.start.pos();
-    const VerifyReport rep = verify_plan(pr.trajectory, raw, vo);
-    for (const auto& f : rep.findings) add(f);
-    return rep.ok;
+    return suite_detail::verify_for_request(pr.trajectory, raw, req, radius, dyn, findings, who);
   }
 
   /// 5. Single plans through seeded 60 x 60 m forests (and the authors' map when given): the

@@ -50,23 +50,9 @@ inline void eval_position(const PolySegment& seg, double t, const VecX& offset, 
 
 bool CollisionChecker::segment_free_traced(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset,
                                            double speed, std::uint64_t& checks) const {
-  const double T = seg.duration();
-  VecX p(seg.dim());
-  // The end first (most often blocked when an edge runs into an obstacle).
-  eval_position(seg, T, offset, p);
-  ++checks;
-  if (field_->radius(p) < 0) return false;
-  if (!(T > 0) || !(speed > 0)) return true;
-  const double step_t = collision_step(map.resolution(), opt_) / speed;
-  double t = 0;
-  while (true) {
-    eval_position(seg, t, offset, p);
-    ++checks;
-    const double r = field_->radius(p);
-    if (r < 0) return false;
-    t += std::max(r / speed, step_t);
-    if (t >= T) return true;  // the end is already known to be free
-  }
+  // The whole segment is its one piece: the end first (most often blocked when an edge runs
+  // into an obstacle), then sphere tracing from the start.
+  return piece_free_traced(map, seg, offset, speed, 0.0, seg.duration(), checks);
 }
 
 bool CollisionChecker::piece_free_traced(const OccupancyGrid& map, const PolySegment& seg, const VecX& offset,
