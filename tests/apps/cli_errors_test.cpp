@@ -127,6 +127,7 @@ class CliErrors : public ::testing::TestWithParam<int> {};
 
 std::vector<Case> cases() {
   const std::string map = f("map.yaml"), lat = f("tiny.lattice"), out = f("out.json");
+  const std::string worlds = CANOPY_SOURCE_DIR "/data/worlds/";
   const std::string plan = "plan --map " + map + " --lattice " + lat + " -o " + out;
   const std::string missing = f("missing.yaml");
   const std::string no_dir = f("no/such/dir/out.json");
@@ -283,6 +284,15 @@ std::vector<Case> cases() {
       {"bench_slower_family_dim",
        "bench forest-mission -o " + f("bench") + " --lattice " + lat + " --slower-family " + f("tiny3d.yaml"), 2,
        f("tiny3d.yaml") + ": dim: slower family is 3D but the main lattice is 2D"},
+      {"bench_dim_value", "bench forest-mission -o " + f("bench") + " --dim 4", 2, "--dim: 4 not in {2,3}"},
+      {"bench_dim3_length", "bench forest-mission -o " + f("bench") + " --dim 3 --length 30", 2,
+       "--length and --width size the 2D built-in forest"},
+      {"bench_dim3_world_2d", "bench forest-mission -o " + f("bench") + " --dim 3 --world " + worlds + "forest_authors_clutter.yaml",
+       2, worlds + "forest_authors_clutter.yaml: dim: forest-mission flies 3D forests here, got 2D"},
+      {"bench_world_3d_without_dim", "bench forest-mission -o " + f("bench") + " --world " + worlds + "forest_3d.yaml", 2,
+       worlds + "forest_3d.yaml: dim: forest-mission flies 2D forests here, got 3D (--dim 3)"},
+      {"bench_dim3_lattice_2d", "bench forest-mission -o " + f("bench") + " --dim 3 --lattice " + lat + " --seeds 1", 2,
+       lat + ": dim: lattice is 2D but the world is 3D"},
       {"bench_tree_density", "bench density-sweep -o " + f("bench") + " --lattice " + lat + " --trees-per-m2 0.1 0", 2,
        "density-sweep: tree densities must be positive and finite, got 0"},
       {"bench_density_axes", "bench density-sweep -o " + f("bench") + " --lattice " + lat + " --corridors 3 --trees-per-m2 0.1",
