@@ -408,6 +408,56 @@ TEST(BenchForestMission, WorldFromAGeneratorConfig) {
   fs::remove_all(dir);
 }
 
+// --dim 3: a 3D forest config flown with the default 3D mission (data/missions/default3d.yaml)
+// against input-sampling-3x3x3; runs.csv counts the obstacles, summary.json's example carries
+// the height band, trunk heights, crowns and logs, and the figure has a side view. A short
+// 3D world (24 m) keeps it to a few seconds per mission.
+TEST(BenchForestMission, ThreeDimensionalForests) {
+  const fs::path dir = fresh_dir("forest3d");
+  fs::create_directories(dir);
+  const fs::path world = dir / "small3d.yaml";
+  std::ofstream(world) << "generator: forest\ndim: 3\nbounds: {lower: [0, 0, 0], upper: [24, 12, 6]}\nseed: 1\n"
+                          "placement: jittered_grid\njitter: 0.8\nradius: {mean: 0.25, stddev: 0.05, min: 0.15, max: 0.4}\n"
+                          "density: {corridor_width: 3}\ntrunk_height: {min: 2, max: 7}\n"
+                          "crowns: {fraction: 0.6, radius: {mean: 1.1, stddev: 0.3, min: 0.6, max: 1.6}}\n"
+                          "logs: {per_m2: 0.012, length: {min: 2, max: 5}, thickness: {min: 0.3, max: 0.6}}\n"
+                          "start: [2, 6, 2]\ngoal: [22, 6, 2]\nclear_radius: 2\n";
+  const bool figures = python_has_matplotlib();
+  const CmdResult r = canopy("bench forest-mission --quiet " + std::string(figures ? "" : "--no-figures ") +
+                             "--dim 3 --world " + world.string() + " --seeds 1 --max-time 40 -o " + (dir / "out").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const Table t = read_csv(dir / "out" / "runs.csv");
+  expect_common_structure(t);
+  ASSERT_EQ(t.rows.size(), 2u);
+  EXPECT_EQ(t.rows[0].at("planner"), "adaptive");
+  EXPECT_EQ(t.rows[1].at("planner"), "input-sampling-3x3x3");
+  for (const auto& row : t.rows) {
+    EXPECT_NE(row.at("outcome"), "collision");
+    EXPECT_NE(row.at("outcome"), "error") << row.at("message");
+    EXPECT_GT(number(row.at("obstacles")), number(row.at("trees")));  // crowns and logs too
+  }
+  EXPECT_EQ(t.rows[0].at("outcome"), "success") << t.rows[0].at("message");
+  const auto s = read_json(dir / "out" / "summary.json");
+  EXPECT_NE(s["mission"].get<std::string>().find("missions/default3d.yaml"), std::string::npos) << s["mission"];
+  EXPECT_EQ(s["setup"]["dim"], 3);
+  EXPECT_EQ(s["setup"]["height"], 6);
+  const auto& ex = s["example"];
+  EXPECT_EQ(ex["z_bounds"], nlohmann::json::array({0, 6}));
+  ASSERT_FALSE(ex["trees"].empty());
+  EXPECT_EQ(ex["trees"][0].size(), 5u);  // x, y, r, z_min, z_max
+  EXPECT_FALSE(ex["spheres"].empty());
+  EXPECT_EQ(ex["start"].size(), 3u);
+  ASSERT_FALSE(ex["paths"][0]["path"].empty());
+  EXPECT_EQ(ex["paths"][0]["path"][0].size(), 4u);  // x, y, speed, z
+  if (figures) {
+    std::ifstream in(dir / "out" / "forest_mission.png", std::ios::binary);
+    char magic[8] = {};
+    in.read(magic, 8);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG") << r.output;
+  }
+  fs::remove_all(dir);
+}
+
 TEST(BenchDensitySweep, RunsCsvStructureAndInvariants) {
   const fs::path dir = fresh_dir("density");
   const CmdResult r = canopy("bench density-sweep --quiet --no-figures --lattice " + kLattice +
