@@ -154,6 +154,14 @@ double number(const std::string& s) {
   return v;
 }
 
+/// The file starts with the PNG signature.
+bool is_png(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  char magic[8] = {};
+  in.read(magic, 8);
+  return std::string(magic + 1, 3) == "PNG";
+}
+
 nlohmann::json read_json(const fs::path& p) {
   std::ifstream in(p);
   return nlohmann::json::parse(in);
@@ -264,12 +272,7 @@ TEST(BenchDispersionSweep, MakesFigures) {
   const fs::path dir = fresh_dir("fig");
   const CmdResult r = canopy(dispersion_args(dir, 2));
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const char* f : {"dispersion_sweep.png", "dispersion_sweep_map.png"}) {
-    std::ifstream in(dir / f, std::ios::binary);
-    char magic[8] = {};
-    in.read(magic, 8);
-    EXPECT_EQ(std::string(magic + 1, 3), "PNG") << f << "\n" << r.output;
-  }
+  for (const char* f : {"dispersion_sweep.png", "dispersion_sweep_map.png"}) EXPECT_TRUE(is_png(dir / f)) << f << "\n" << r.output;
   fs::remove_all(dir);
 }
 
@@ -450,10 +453,7 @@ TEST(BenchForestMission, ThreeDimensionalForests) {
   ASSERT_FALSE(ex["paths"][0]["path"].empty());
   EXPECT_EQ(ex["paths"][0]["path"][0].size(), 4u);  // x, y, speed, z
   if (figures) {
-    std::ifstream in(dir / "out" / "forest_mission.png", std::ios::binary);
-    char magic[8] = {};
-    in.read(magic, 8);
-    EXPECT_EQ(std::string(magic + 1, 3), "PNG") << r.output;
+    EXPECT_TRUE(is_png(dir / "out" / "forest_mission.png")) << r.output;
   }
   fs::remove_all(dir);
 }
