@@ -23,9 +23,12 @@ foreach(src ${fuzz_sources})
 endforeach()
 
 # The command-line state parser lives in the app, not in a library: compile its one source.
+# It calls the experiments module's state_from_numbers / position_from_numbers (since the
+# single-run API moved there), so it links that module too.
 if(TARGET cli_state_fuzz)
   target_sources(cli_state_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/apps/canopy/cli_util.cpp)
   target_include_directories(cli_state_fuzz PRIVATE ${PROJECT_SOURCE_DIR}/apps/canopy)
+  target_link_libraries(cli_state_fuzz PRIVATE canopy::experiments)
 endif()
 
 # Writes the binary lattice seeds of fuzz/corpus/lattice_file (a plain program, no fuzzer).

@@ -24,10 +24,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       canopy_fuzz::property_failed("an accepted mission file does not validate", e.what());
     }
   }
-  if (m.planner != "adaptive" && m.planner != "lattice" && m.planner != "input-sampling")
-    canopy_fuzz::property_failed("accepted planner", m.planner);
-  if (m.is_levels < 1 || !(m.is_u_max > 0) || !(m.is_dt > 0)) canopy_fuzz::property_failed("input_sampling", "");
-  for (const auto& p : m.lattices)
+  const canopy::PlannerSpec& spec = m.planner;
+  if (spec.kind != canopy::PlannerKind::adaptive && spec.kind != canopy::PlannerKind::lattice &&
+      spec.kind != canopy::PlannerKind::input_sampling)
+    canopy_fuzz::property_failed("accepted planner", std::to_string(static_cast<int>(spec.kind)));
+  try {
+    spec.baseline.validate();
+  } catch (const canopy::Error& e) {
+    canopy_fuzz::property_failed("an accepted input_sampling spec does not validate", e.what());
+  }
+  if (!(spec.epsilon >= 1)) canopy_fuzz::property_failed("epsilon", "below 1 accepted");
+  for (const auto& p : spec.lattices)
     if (p.empty()) canopy_fuzz::property_failed("empty lattice path", "");
   return 0;
 }
