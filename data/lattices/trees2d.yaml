@@ -19,6 +19,7 @@ seed: 1
 edge_factor: 2
 max_vertices: 400
 family: [50, 100, 200, 400]
+default_member: 400   # canopy plan's member: since the seeds and the reduction, 200 no longer crosses the authors' map (docs/results.md)
 # Seed states (docs/formats.md "seeds"): zero-acceleration cruise states at two speeds and at 0.98
 # of the box edge along 16 headings, so plans can fly straight at cruise speed and slow down; the
 # greedy fill continues from them. Control-set reduction: an edge two kept edges replace within 1.6x of its cost is

@@ -424,6 +424,8 @@ BuildResult build_lattice_with_report(const BuildConfig& cfg, const BuildProgres
   lat.seeds = cfg.seeds;
   for (auto& f : lat.family) f = std::min<std::uint32_t>(f, static_cast<std::uint32_t>(lat.vertices.size()));
   lat.family.erase(std::unique(lat.family.begin(), lat.family.end()), lat.family.end());
+  if (cfg.default_member != 0)
+    lat.default_vertices = std::min<std::uint32_t>(cfg.default_member, static_cast<std::uint32_t>(lat.vertices.size()));
 
   // 5. Control-set reduction of every family member.
   if (cfg.control_set_delta >= 0) {

@@ -1,5 +1,6 @@
 #include "canopy/lattice/config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fmt/format.h>
 #include <fstream>
@@ -15,7 +16,8 @@ namespace {
 const std::set<std::string> kKnownKeys = {"dim",     "order", "vmax",         "amax",        "jmax",
                                           "rho",     "max_duration", "pmax",   "tiled",       "dispersion",
                                           "samples", "seed",  "edge_factor",  "max_vertices", "family",
-                                          "store_polynomials", "description", "seeds", "control_set_delta"};
+                                          "store_polynomials", "description", "seeds", "control_set_delta",
+                                          "default_member"};
 
 struct Reader {
   const YAML::Node& root;
@@ -200,6 +202,8 @@ void BuildConfig::validate() const {
   if (num_seeds > 0 && family.front() < num_seeds + 1)
     fail("family[0]", fmt::format("{} is smaller than the rest state and the {} seed states: every member holds them all",
                                   family.front(), num_seeds));
+  if (default_member != 0 && std::find(family.begin(), family.end(), default_member) == family.end())
+    fail("default_member", fmt::format("{} is not a member of family", default_member));
   for (std::size_t i = 0; i < family.size(); ++i) {
     if (family[i] < 1 || family[i] > max_vertices)
       fail(fmt::format("family[{}]", i), fmt::format("{} is outside 1..max_vertices ({})", family[i], max_vertices));
@@ -266,6 +270,11 @@ BuildConfig parse_build_config(const std::string& yaml_text, const std::string& 
     }
   }
   cfg.store_polynomials = r.boolean("store_polynomials", false, true);
+  if (root["default_member"]) {
+    const std::int64_t v = r.integer("default_member", false, 0);
+    if (v < 1 || v > 0xffffffffll) r.fail("default_member", fmt::format("must be a vertex count >= 1, got {}", v));
+    cfg.default_member = static_cast<std::uint32_t>(v);
+  }
   if (root["control_set_delta"]) {
     cfg.control_set_delta = r.number("control_set_delta", false, 0);
     if (!(cfg.control_set_delta >= 0) || !std::isfinite(cfg.control_set_delta))

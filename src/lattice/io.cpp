@@ -1,6 +1,7 @@
 // canopy's lattice file (docs/formats.md, "Lattice file") and format detection.
 #include "canopy/lattice/io.hpp"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -137,6 +138,8 @@ void validate_lattice(const Lattice& L) {
     if (i > 0 && k <= prev) throw InvalidArgument(fmt::format("lattice: family is not strictly ascending at [{}] = {}", i, k));
     prev = k;
   }
+  if (L.default_vertices != 0 && std::find(L.family.begin(), L.family.end(), L.default_vertices) == L.family.end())
+    throw InvalidArgument(fmt::format("lattice: default member {} is not in the family", L.default_vertices));
   for (std::size_t e = 0; e < L.edges.size(); ++e) {
     const auto& E = L.edges[e];
     if (E.from >= n || E.to >= n)
@@ -196,6 +199,7 @@ json header_of(const Lattice& L, bool polys) {
   h["vertices"] = L.vertices.size();
   h["edges"] = L.edges.size();
   h["family"] = L.family;
+  if (L.default_vertices != 0) h["default_member"] = L.default_vertices;
   h["polynomials"] = polys;
   h["dispersion"] = L.dispersion_list.empty() ? json(nullptr) : num_or_null(L.dispersion_list.back());
   h["origin"] = L.origin;
@@ -419,6 +423,12 @@ Lattice parse_lattice(const std::string& data, const std::string& name) {
     if (!fam[i].is_number_unsigned() || fam[i].get<std::uint64_t>() > 0xffffffffull)
       throw FormatError(name, fmt::format("header.family[{}]", i), "not a vertex count");
     L.family.push_back(static_cast<std::uint32_t>(fam[i].get<std::uint64_t>()));
+  }
+  if (h.contains("default_member")) {
+    const json& dm = h["default_member"];
+    if (!dm.is_number_unsigned() || dm.get<std::uint64_t>() > 0xffffffffull)
+      throw FormatError(name, "header.default_member", "not a vertex count");
+    L.default_vertices = static_cast<std::uint32_t>(dm.get<std::uint64_t>());
   }
   p.samples = get_uint(h, "samples", name);
   p.seed = get_uint(h, "seed", name);

@@ -93,6 +93,7 @@ LatticeGraphPtr Lattice::graph_for_dispersion(double target) const {
 }
 
 std::size_t Lattice::default_member() const {
+  if (default_vertices != 0) return default_vertices;
   if (family.empty()) return vertices.size();
   return family[family.size() / 2];
 }

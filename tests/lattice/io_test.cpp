@@ -97,6 +97,7 @@ void expect_equal(const Lattice& a, const Lattice& b) {
   for (std::size_t i = 0; i < a.dispersion_list.size(); ++i)
     EXPECT_TRUE(same_double(a.dispersion_list[i], b.dispersion_list[i])) << i;
   EXPECT_EQ(a.family, b.family);
+  EXPECT_EQ(a.default_vertices, b.default_vertices);
   ASSERT_EQ(a.edges.size(), b.edges.size());
   for (std::size_t i = 0; i < a.edges.size(); ++i) {
     EXPECT_EQ(a.edges[i].from, b.edges[i].from);
@@ -411,6 +412,23 @@ TEST(LatticeFile, DetectionAndUnreadableFiles) {
   EXPECT_THROW(detect_lattice_format(dir + "/missing"), FormatError);
   EXPECT_THROW(write_lattice(make_lattice(2, 2, false, false), dir + "/no/such/dir/x.lattice"), FormatError);
   std::filesystem::remove_all(dir);
+}
+
+
+TEST(LatticeFile, DefaultMemberSurvivesAndMustBeAFamilyMember) {
+  Lattice L = make_lattice(2, 3, true, false, 1);
+  ASSERT_GE(L.family.size(), 2u);
+  const std::size_t middle = L.default_member();
+  L.default_vertices = L.family.back();
+  EXPECT_NE(L.default_member(), middle) << "the test needs a default other than the middle member";
+  const Lattice back = parse_lattice(serialize_lattice(L));
+  EXPECT_EQ(back.default_vertices, L.family.back());
+  EXPECT_EQ(back.default_member(), L.family.back());
+  EXPECT_EQ(split(serialize_lattice(L)).header["default_member"].get<std::uint32_t>(), L.family.back());
+  L.default_vertices = L.family.back() + 1;  // no member
+  EXPECT_THROW(serialize_lattice(L), InvalidArgument);
+  L.default_vertices = 0;
+  EXPECT_FALSE(split(serialize_lattice(L)).header.contains("default_member")) << "0 (the middle member) is not written";
 }
 
 }  // namespace

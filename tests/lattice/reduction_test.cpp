@@ -140,6 +140,10 @@ TEST(ControlSetReduction, MasksSurviveTheLatticeFileAndConfigKey) {
   EXPECT_LT(parse_build_config(base, "ok.yaml").control_set_delta, 0);
   EXPECT_THROW(parse_build_config(base + "control_set_delta: -1\n", "bad.yaml"), FormatError);
   EXPECT_THROW(parse_build_config(base + "control_set_delta: .nan\n", "bad.yaml"), FormatError);
+  EXPECT_EQ(parse_build_config(base + "default_member: 10\n", "ok.yaml").default_member, 10u);
+  EXPECT_EQ(parse_build_config(base, "ok.yaml").default_member, 0u);
+  EXPECT_THROW(parse_build_config(base + "default_member: 7\n", "bad.yaml"), FormatError);  // not in family
+  EXPECT_THROW(parse_build_config(base + "default_member: -5\n", "bad.yaml"), FormatError);
   Lattice bad = L;
   EXPECT_THROW(reduce_control_sets(bad, -0.1), InvalidArgument);
 }

@@ -34,12 +34,12 @@ TEST(ReferenceForest, BothPlannersCrossTheAuthorsForest) {
   const double radius = 0.3;
   const OccupancyGrid map = planning_map(md.grid, radius);
   const ClearanceField field(map);
-  // The shipped config halved (4000 samples, 200 vertices: a quarter of the build time); its
-  // 200-vertex member is the shipped lattice's default member.
+  // The shipped config halved (4000 samples, 200 vertices: a quarter of the build time).
   BuildConfig cfg = read_build_config(kTreesConfig);
   cfg.params.samples = 4000;
   cfg.max_vertices = 200;
   cfg.family = {100, 200};
+  cfg.default_member = 0;  // the shipped one (400) is cut by max_vertices
   const Lattice lat = build_lattice(cfg);
   LatticePlanner lattice(lat.graph(200));
   InputSamplingOptions bo;

@@ -41,6 +41,7 @@ struct BuildConfig {
   std::string description;
   bool store_polynomials = true;      ///< keep every edge's polynomial in Lattice::segments
   SeedSpec seeds;                     ///< states selected right after the rest state
+  std::uint32_t default_member = 0;   ///< the member plans use unless told; 0: the middle one of `family`
   double control_set_delta = -1;      ///< >= 0: reduce every family member's control set (reduction.hpp); < 0: off
 
   /// Throws FormatError(source, field, problem) on any inconsistent value.

@@ -30,6 +30,7 @@ class Lattice {
   std::vector<double> dispersion_list;  ///< after each vertex; +inf while some sample is unreachable
   std::vector<StoredEdge> edges;        ///< sorted by (from, to, tile)
   std::vector<std::uint32_t> family;    ///< vertex counts of the members planners use (ascending)
+  std::uint32_t default_vertices = 0;   ///< the default member's vertex count (a family member); 0: the middle one
   /// Control-set reduction (reduction.hpp): bit f of redundant[e] marks edge e redundant in
   /// family member f (`family[f]` vertices); empty when the lattice was not reduced.
   std::vector<std::uint16_t> redundant;
@@ -54,7 +55,8 @@ class Lattice {
   LatticeGraphPtr graph_for_dispersion(double target) const;
   /// Fewest vertices with dispersion <= target (nullopt when none).
   std::optional<std::size_t> vertices_for_dispersion(double target) const;
-  /// The default member: the middle one of `family` (or all vertices when `family` is empty).
+  /// The default member: `default_vertices` when set, else the middle one of `family` (or all
+  /// vertices when `family` is empty).
   std::size_t default_member() const;
   /// Dispersion of the first k vertices.
   double dispersion(std::size_t k) const { return dispersion_list.at(k - 1); }
