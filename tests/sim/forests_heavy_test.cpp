@@ -47,9 +47,9 @@ TEST(ForestMissions, FiftySeededForestsNeverCollide) {
     EXPECT_GE(check.min_sample_clearance, 0.0) << "seed " << seed;
     EXPECT_LE(check.worst_speed_excess, 1e-6) << "seed " << seed;
     // The simulator checks at its own instants (check_step apart at the per-axis vmax), the log
-  // samples at others: clearance is 1-Lipschitz in position, so they differ by at most the
-  // distance flown between two checks.
-  EXPECT_LE(r.min_clearance, check.min_sample_clearance + std::sqrt(2.0) * cfg.check_step) << "seed " << seed;
+    // samples at others: clearance is 1-Lipschitz in position, so they differ by at most the
+    // distance flown between two checks.
+    EXPECT_LE(r.min_clearance, check.min_sample_clearance + std::sqrt(2.0) * cfg.check_step) << "seed " << seed;
     success += r.outcome == MissionOutcome::success;
     std::printf("seed %2d: %-9s %6.2f s, %5.1f m, min clearance %.3f m, %llu fallbacks\n", seed, to_string(r.outcome),
                 r.mission_time, r.path_length, r.min_clearance, static_cast<unsigned long long>(r.fallbacks));
