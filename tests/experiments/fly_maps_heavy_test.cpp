@@ -1,7 +1,7 @@
 // `canopy fly MAP` with no other flag on the authors' forest map
 // (../shared/data/reference/trees_dispersion_0.6.yaml, skipped when absent): the default 2D
 // mission, start and goal from the file, succeeds (the map_server form of the same map, with
-// --start and --goal, flies the identical mission: docs/results-3d.md; overrides on maps are
+// --start and --goal, flies the identical mission: docs/results.md, "Fly anywhere"; overrides on maps are
 // tested in runs_test.cpp). Heavy: 10-20 s in Release.
 #include <gtest/gtest.h>
 
