@@ -142,6 +142,67 @@ TEST(LatticePlanner, MatchesExhaustiveDijkstraOnRandomTiledLattices) {
   EXPECT_GE(solved, 6);  // the test exercises mostly solvable problems
 }
 
+TEST(LatticePlanner, ObstacleHeuristicIsAdmissibleAndKeepsOptimalCosts) {
+  // The obstacle-aware field (a forbidden map in the request) combined with min_time: with
+  // epsilon 1 the same optimal cost as exhaustive Dijkstra, and along every optimal plan the
+  // field's bound from a point never exceeds rho x the plan's remaining time from it.
+  std::mt19937 rng(777);
+  int solved = 0, detours = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    const auto graph = random_graph(rng, 12, 6, 1.0);
+    const VecX start = v2(0.3, -0.2), goal = v2(std::uniform_real_distribution<double>(-5, 5)(rng), 4.0);
+    OccupancyGrid raw = random_map(rng, 8.0, 0.1, 16, {start, goal}, 0.6);
+    if (trial % 2 == 0) {
+      // A wall across y = 2 from x = -8 to 5.5: the field must lead round its end.
+      for (int y = 0; y < raw.size()[1]; ++y)
+        for (int x = 0; x < raw.size()[0]; ++x) {
+          const VecX q = raw.cell_center({x, y, 0});
+          if (std::abs(q[1] - 2.0) <= 0.2 && q[0] <= 5.5) raw.set({x, y, 0}, Cell::occupied);
+        }
+    }
+    const OccupancyGrid map = planning_map(raw, 0.1);
+    const OccupancyGrid forbidden = forbidden_map(raw, 0.1);
+    GoalRegion gr;
+    gr.position = goal;
+    gr.tolerance = 0.8;
+    const double ref = dijkstra_cost(*graph, map, start, gr, CollisionChecker{});
+    for (bool lazy : {false, true}) {
+      LatticePlannerOptions o;
+      o.lazy = lazy;
+      LatticePlanner planner(graph, o);
+      PlanRequest req = request(map, start, goal, 0.8);
+      req.forbidden = &forbidden;
+      const PlanResult res = planner.plan(req);
+      EXPECT_GT(res.stats.field_cells, 0u) << "the field was computed";
+      if (!std::isfinite(ref)) {
+        EXPECT_EQ(res.status, PlanStatus::no_path) << trial;
+        continue;
+      }
+      ASSERT_TRUE(res.solved()) << "trial " << trial << ": " << res.message;
+      EXPECT_NEAR(res.cost, ref, 1e-9 * ref) << "trial " << trial << " lazy " << lazy;
+      expect_valid_plan(res, raw, 0.1, planner.dynamics(), req);
+      if (lazy) continue;
+      ObstacleHeuristic field;
+      PlanStats st;
+      field.compute(forbidden, req.goal, st);
+      ASSERT_TRUE(field.active());
+      const double vmax = planner.dynamics().limits.vmax, rho = graph->params().rho;
+      const double T = res.trajectory.duration();
+      double straight = 0;
+      for (int a = 0; a < 2; ++a) straight = std::max(straight, std::abs(goal[a] - start[a]) - gr.tolerance);
+      detours += field.distance_bound(start) > straight + 0.5;  // the field sees round an obstacle
+      for (int i = 0; i <= 200; ++i) {
+        const double t = T * i / 200.0;
+        const VecX p = res.trajectory.eval(0, t);
+        EXPECT_LE(field.cost_bound(p, vmax, rho), rho * (T - t) + 1e-9) << "trial " << trial << " t " << t;
+      }
+    }
+    if (std::isfinite(ref)) ++solved;
+  }
+  EXPECT_GE(solved, 6);
+  EXPECT_GE(detours, 1) << "no map made the field exceed the straight-line bound: the test proves little";
+}
+
 TEST(LatticePlanner, HeuristicNeverExceedsTheCostToGo) {
   std::mt19937 rng(7);
   const auto graph = random_graph(rng, 15, 6, 1.0);
