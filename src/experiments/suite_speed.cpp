@@ -188,14 +188,20 @@ struct SpeedRun {
         fmt::format("{}; {} inputs, dt {} s, u_max {}; {}", map_note, inputs, io.dt, io.u_max, status));
   }
 
-  /// The independent check of a plan: verify_plan on the raw map at the robot radius.
-  static bool verified(const char* who, const PlanResult& pr, const OccupancyGrid& raw, const PlanRequest& req,
-                       double radius, const Dynamics& dyn, std::string& findings) {
-    if (!pr.solved()) {
+  /// One plan of the forests benchmark: its wall time and expansions, and (when it passes the
+  /// independent check, verify_plan on the raw map at the robot radius) its duration. Why a
+  /// plan was not solved or did not pass goes into `findings`, prefixed with `who`.
+  static SpeedPlan measure(const char* who, const PlanResult& pr, const OccupancyGrid& raw, const PlanRequest& req,
+                           double radius, const Dynamics& dyn, std::string& findings) {
+    SpeedPlan sp;
+    sp.ms = pr.stats.time_ms;
+    sp.expansions = pr.stats.expansions;
+    if (!pr.solved())
       findings += (findings.empty() ? "" : "; ") + fmt::format("{}: {} ({})", who, to_string(pr.status), pr.message);
-      return false;
-    }
-    return suite_detail::verify_for_request(pr.trajectory, raw, req, radius, dyn, findings, who);
+    else
+      sp.verified = suite_detail::verify_for_request(pr.trajectory, raw, req, radius, dyn, findings, who);
+    if (sp.verified) sp.duration = pr.trajectory.duration();
+    return sp;
   }
 
   /// 5. Single plans through seeded 60 x 60 m forests (and the authors' map when given): the
@@ -264,35 +270,26 @@ struct SpeedRun {
       const PlanResult a = lattice_planner->plan(req);
       const PlanResult b = baseline->plan(req);
       const PlanResult c = peer->plan(req);
-      run.lattice_verified = verified("lattice", a, m.raw, req, radius, dyn, run.findings);
-      run.baseline_verified = verified("baseline", b, m.raw, req, radius, dyn, run.findings);
-      run.peer_verified = verified("vmax-grid baseline", c, m.raw, req, radius, dyn, run.findings);
-      run.lattice_ms = a.stats.time_ms;
-      run.baseline_ms = b.stats.time_ms;
-      run.peer_ms = c.stats.time_ms;
-      run.lattice_expansions = a.stats.expansions;
-      run.baseline_expansions = b.stats.expansions;
-      run.peer_expansions = c.stats.expansions;
-      if (run.lattice_verified) run.lattice_duration = a.trajectory.duration();
-      if (run.baseline_verified) run.baseline_duration = b.trajectory.duration();
-      if (run.peer_verified) run.peer_duration = c.trajectory.duration();
+      run.lattice = measure("lattice", a, m.raw, req, radius, dyn, run.findings);
+      run.baseline = measure("baseline", b, m.raw, req, radius, dyn, run.findings);
+      run.peer = measure("vmax-grid baseline", c, m.raw, req, radius, dyn, run.findings);
       const int k = static_cast<int>(res.forests.size());
-      for (const auto& [name, pr, ok] : {std::tuple{"forests.lattice", &a, run.lattice_verified},
-                                         std::tuple{"forests.input-sampling", &b, run.baseline_verified},
-                                         std::tuple{"forests.input-sampling-vmax-grid", &c, run.peer_verified}}) {
+      for (const auto& [name, pr, ok] : {std::tuple{"forests.lattice", &a, run.lattice.verified},
+                                         std::tuple{"forests.input-sampling", &b, run.baseline.verified},
+                                         std::tuple{"forests.input-sampling-vmax-grid", &c, run.peer.verified}}) {
         sample(name, k, *pr);
         res.samples.back().success = ok;
       }
-      auto ratios = [&](const char* suffix, bool ok, double duration, double ms) {
-        if (!run.lattice_verified || !ok) return false;
+      auto ratios = [&](const char* suffix, const SpeedPlan& other) {
+        if (!run.lattice.verified || !other.verified) return false;
         res.samples.push_back({fmt::format("forests.flight-time ratio{}", suffix), k, true,
-                               run.lattice_duration / duration, "lattice/baseline"});
+                               run.lattice.duration / other.duration, "lattice/baseline"});
         res.samples.push_back({fmt::format("forests.planning-time ratio{}", suffix), k, true,
-                               run.lattice_ms / std::max(ms, 1e-6), "lattice/baseline"});
+                               run.lattice.ms / std::max(other.ms, 1e-6), "lattice/baseline"});
         return true;
       };
-      both += ratios("", run.baseline_verified, run.baseline_duration, run.baseline_ms);
-      both_peer += ratios(" (vmax grid)", run.peer_verified, run.peer_duration, run.peer_ms);
+      both += ratios("", run.baseline);
+      both_peer += ratios(" (vmax grid)", run.peer);
       res.forests.push_back(run);
     }
     const std::string what = fmt::format("{} member of {} vertices{}, epsilon {}; {} maps (60x60 m forests, radius "
@@ -437,27 +434,26 @@ SuiteOutput speed_output(const SpeedResult& res) {
               fmt::format("vmax-grid baseline (u_max {:.3g}) flight s", res.forest_peer_u_max), "vmax-grid ms"});
     json fj = json::array();
     for (const auto& f : res.forests) {
-      const bool both = f.lattice_verified && f.baseline_verified;
-      ft.add({f.map, f.trees ? std::to_string(f.trees) : "-",
-              f.lattice_verified ? fmt::format("{:.2f}", f.lattice_duration) : "not verified",
-              f.baseline_verified ? fmt::format("{:.2f}", f.baseline_duration) : "not verified",
-              both ? fmt::format("{:.3f}", f.lattice_duration / f.baseline_duration) : "-",
-              fmt::format("{:.3g}", f.lattice_ms), fmt::format("{:.3g}", f.baseline_ms),
-              std::to_string(f.lattice_expansions), std::to_string(f.baseline_expansions),
-              f.peer_verified ? fmt::format("{:.2f}", f.peer_duration) : "not verified", fmt::format("{:.3g}", f.peer_ms)});
+      const auto flight = [](const SpeedPlan& sp) {
+        return sp.verified ? fmt::format("{:.2f}", sp.duration) : std::string("not verified");
+      };
+      const auto plan_json = [](const SpeedPlan& sp) {
+        return json{{"verified", sp.verified},
+                    {"duration", json_number(sp.duration)},
+                    {"ms", json_number(sp.ms)},
+                    {"expansions", sp.expansions}};
+      };
+      const bool both = f.lattice.verified && f.baseline.verified;
+      ft.add({f.map, f.trees ? std::to_string(f.trees) : "-", flight(f.lattice), flight(f.baseline),
+              both ? fmt::format("{:.3f}", f.lattice.duration / f.baseline.duration) : "-",
+              fmt::format("{:.3g}", f.lattice.ms), fmt::format("{:.3g}", f.baseline.ms),
+              std::to_string(f.lattice.expansions), std::to_string(f.baseline.expansions), flight(f.peer),
+              fmt::format("{:.3g}", f.peer.ms)});
       fj.push_back({{"map", f.map},
                     {"trees", f.trees},
-                    {"lattice_verified", f.lattice_verified},
-                    {"baseline_verified", f.baseline_verified},
-                    {"lattice_duration", json_number(f.lattice_duration)},
-                    {"baseline_duration", json_number(f.baseline_duration)},
-                    {"lattice_ms", json_number(f.lattice_ms)},
-                    {"baseline_ms", json_number(f.baseline_ms)},
-                    {"lattice_expansions", f.lattice_expansions},
-                    {"baseline_expansions", f.baseline_expansions},
-                    {"peer_verified", f.peer_verified},
-                    {"peer_duration", json_number(f.peer_duration)},
-                    {"peer_ms", json_number(f.peer_ms)},
+                    {"lattice", plan_json(f.lattice)},
+                    {"baseline", plan_json(f.baseline)},
+                    {"vmax_grid_baseline", plan_json(f.peer)},
                     {"findings", f.findings}});
     }
     out.summary["forests"] = fj;

@@ -488,15 +488,14 @@ TEST(SpeedSuite, ForestsBenchmarkVerifiesEveryPlanAndReportsRatiosOfMapsBothSolv
   for (const auto& f : r.forests) {
     EXPECT_GT(f.trees, 100u) << f.map;  // ~200 trunks on 60 x 60 m
     // A verified plan flies 54 m at most sqrt(2) vmax (3 m/s per axis): >= 12.7 s.
-    if (f.lattice_verified) {
-      EXPECT_GE(f.lattice_duration, 54.0 / (3.0 * std::sqrt(2.0)));
-    } else {
-      EXPECT_FALSE(std::isfinite(f.lattice_duration));
+    for (const SpeedPlan* sp : {&f.lattice, &f.baseline, &f.peer}) {
+      if (sp->verified) {
+        EXPECT_GE(sp->duration, 54.0 / (3.0 * std::sqrt(2.0)));
+      } else {
+        EXPECT_FALSE(std::isfinite(sp->duration));
+      }
     }
-    if (f.baseline_verified) {
-      EXPECT_GE(f.baseline_duration, 54.0 / (3.0 * std::sqrt(2.0)));
-    }
-    both += f.lattice_verified && f.baseline_verified;
+    both += f.lattice.verified && f.baseline.verified;
   }
   std::size_t ratios = 0;
   for (const auto& s : r.samples) {

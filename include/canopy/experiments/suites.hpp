@@ -305,19 +305,23 @@ struct SpeedBenchmark {
 };
 
 /// One map of the forests benchmark: both planners' plans, verified independently.
+/// One planner's plan on one map of the forests benchmark.
+struct SpeedPlan {
+  bool verified = false;         ///< solved and passed verify_plan
+  double duration = kInf;        ///< flight time of the plan [s] (inf unless verified)
+  double ms = kInf;              ///< wall time of the plan call
+  std::uint64_t expansions = 0;
+};
+
+/// One map of the forests benchmark: every planner's plan, verified independently.
 struct SpeedForestRun {
   std::string map;  ///< "forest seed N" or the authors' map
   std::size_t trees = 0;
-  bool lattice_verified = false, baseline_verified = false;  ///< solved and passed verify_plan
-  double lattice_duration = kInf, baseline_duration = kInf;  ///< flight time of the plan [s]
-  double lattice_ms = kInf, baseline_ms = kInf;              ///< wall time of the plan call
-  std::uint64_t lattice_expansions = 0, baseline_expansions = 0;
+  SpeedPlan lattice, baseline;
   /// The baseline again with u_max = vmax / (2 dt^2) (at most the shared cap): the jerk input
   /// whose up-hold-down sequence ends exactly at vmax, so its velocity grid can cruise at the
   /// limit (the shared configuration's u_max = amax / dt may not: trees2d cruises at 1.2 of 2 m/s).
-  bool peer_verified = false;
-  double peer_duration = kInf, peer_ms = kInf;
-  std::uint64_t peer_expansions = 0;
+  SpeedPlan peer;
   std::string findings;  ///< per planner: why a plan was not solved, or what verify_plan found
 };
 
