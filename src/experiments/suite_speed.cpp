@@ -457,6 +457,8 @@ SuiteOutput speed_output(const SpeedResult& res) {
                     {"findings", f.findings}});
     }
     out.summary["forests"] = fj;
+    out.summary["forest_baseline_u_max"] = res.forest_baseline_u_max;
+    out.summary["forest_vmax_grid_u_max"] = res.forest_peer_u_max;
     out.text += "\nforests: single plans, lattice default member vs baseline (every plan verified)\n" + ft.markdown();
     for (const auto& f : res.forests)
       if (!f.findings.empty()) out.text += fmt::format("{}: {}\n", f.map, f.findings);

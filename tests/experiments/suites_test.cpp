@@ -509,6 +509,10 @@ TEST(SpeedSuite, ForestsBenchmarkVerifiesEveryPlanAndReportsRatiosOfMapsBothSolv
   EXPECT_GE(both, 1u) << "the test lattice and the baseline should both cross at least one forest";
   const SuiteOutput o = speed_output(r);
   EXPECT_EQ(o.summary["forests"].size(), 2u);
+  // The test mission's u_max 1.5 is under test2d's cap amax / dt = 3, and vmax / (2 dt^2) = 1.5.
+  EXPECT_DOUBLE_EQ(r.forest_baseline_u_max, 1.5);
+  EXPECT_DOUBLE_EQ(r.forest_peer_u_max, 1.5);
+  EXPECT_DOUBLE_EQ(o.summary["forest_baseline_u_max"].get<double>(), 1.5);
   EXPECT_NE(o.text.find("forests: single plans"), std::string::npos);
 }
 
