@@ -141,15 +141,21 @@ TEST(Collision, PlanningMapIsConservativeForAnyPointOfASegment) {
   EXPECT_GT(accepted, 10);
 }
 
+/// A 6 m x 6 m map at 0.1 m with 15 random blocked cells, for the collision-check comparisons.
+static OccupancyGrid scattered_cells(std::mt19937_64& rng) {
+  OccupancyGrid raw(2, VecX::Zero(2), 0.1, {60, 60, 1});
+  std::uniform_int_distribution<int> c(0, 59);
+  for (int k = 0; k < 15; ++k) raw.set({c(rng), c(rng), 0}, Cell::occupied);
+  return raw;
+}
+
 // Sphere tracing on the clearance field keeps the dense-sampling guarantee: every segment it
 // accepts keeps the robot's disc off every blocked raw cell at every instant (checked at 2000
 // instants against all cells). It also agrees with dense sampling on most segments and asks
 // far fewer point queries.
 TEST(CollisionChecker, SphereTracingIsConservativeAndCheaper) {
   std::mt19937_64 rng(23);
-  OccupancyGrid raw(2, VecX::Zero(2), 0.1, {60, 60, 1});
-  std::uniform_int_distribution<int> c(0, 59);
-  for (int k = 0; k < 15; ++k) raw.set({c(rng), c(rng), 0}, Cell::occupied);
+  const OccupancyGrid raw = scattered_cells(rng);
   const double radius = 0.25;
   const OccupancyGrid map = planning_map(raw, radius);
   const ClearanceField field(map);
@@ -181,9 +187,7 @@ TEST(CollisionChecker, BoundingSpheresAreConservativeAndCheaperThanTracing) {
   // the exact distance from the curve to every blocked raw cell is at least the robot radius;
   // it agrees with sphere tracing almost always and asks fewer point queries.
   std::mt19937_64 rng(29);
-  OccupancyGrid raw(2, VecX::Zero(2), 0.1, {60, 60, 1});
-  std::uniform_int_distribution<int> c(0, 59);
-  for (int k = 0; k < 15; ++k) raw.set({c(rng), c(rng), 0}, Cell::occupied);
+  const OccupancyGrid raw = scattered_cells(rng);
   const double radius = 0.25;
   const OccupancyGrid map = planning_map(raw, radius);
   const ClearanceField field(map);
