@@ -52,6 +52,7 @@ struct PlanOpts {
   bool lazy = false;
   bool dense_check = false;
   bool no_obstacle_heuristic = false;
+  bool cost_to_go = false;
   // baseline
   std::string control = "jerk";
   double u_max = 2.0, dt = 1.0;
@@ -79,6 +80,7 @@ PlanJob plan_job(const PlanOpts& o) {
   job.check = o.lazy && !o.eager ? CheckMode::lazy : CheckMode::planner_default;
   job.dense_check = o.dense_check;
   job.obstacle_heuristic = !o.no_obstacle_heuristic;
+  job.cost_to_go = o.cost_to_go;
   if (job.planner == PlannerKind::input_sampling) job.baseline.control = parse_control_kind(o.control);
   job.baseline.grid = BaselineSpec{o.levels, o.u_max, o.dt};
   job.baseline.vmax = o.vmax;
@@ -206,11 +208,14 @@ const Registration reg_plan("plan", [](CLI::App& app) {
       ->capture_default_str();
   c->add_option("--epsilon", o->epsilon, "weighted A* inflation (>= 1)")->capture_default_str();
   c->add_option("--heuristic", o->heuristic, "distance | min_time")->capture_default_str();
+  c->add_flag("--cost-to-go", o->cost_to_go,
+              "lattice planner: build the graph's free-space cost-to-go table first (a few hundred ms) and add its "
+              "bound to the heuristic (same optimal plans, fewer expansions)");
   c->add_flag("--no-obstacle-heuristic", o->no_obstacle_heuristic,
               "leave out the obstacle-aware distance-field heuristic (the free-space bound only)");
   c->add_flag("--dense-check", o->dense_check,
               "collision-check edges by dense sampling (default: sphere tracing on the map's clearance field; same guarantee, fewer queries)");
-  c->add_flag("--lazy", o->lazy, "lazy collision checking (an edge when its end state is popped; default: eager, every improving edge)");
+  c->add_flag("--lazy", o->lazy, "lazy collision checking, either planner (an edge when its end state is popped; default: eager, every improving edge)");
   c->add_flag("--eager", o->eager, "eager collision checking (the default; overrides --lazy)");
   c->add_option("--control", o->control, "baseline inputs: acc | jerk")->capture_default_str();
   c->add_option("--u-max", o->u_max, "baseline: largest input per axis (capped at amax / dt for jerk inputs, amax for acceleration inputs)")->capture_default_str();

@@ -24,6 +24,7 @@ LatticePlannerOptions lattice_planner_options(const PlannerSpec& spec) {
   if (spec.check == CheckMode::eager) o.lazy = false;
   if (spec.check == CheckMode::lazy) o.lazy = true;
   o.epsilon = spec.epsilon;
+  o.cost_to_go = spec.cost_to_go;
   return o;
 }
 
@@ -32,6 +33,7 @@ InputSamplingOptions baseline_planner_options(const PlannerSpec& spec, LatticePr
   const auto lat = lattices.get(spec.lattices.front());
   InputSamplingOptions o = baseline_options(lat->params.dynamics, lat->params.rho, spec.baseline);
   o.epsilon = spec.epsilon;
+  o.lazy = spec.check == CheckMode::lazy;  // the same checking as the lattice planners of the spec
   return o;
 }
 

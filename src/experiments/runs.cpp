@@ -156,6 +156,7 @@ PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices) {
     po.epsilon = job.epsilon;
     po.heuristic = job.heuristic;
     po.record_visited = job.record_visited;
+    po.cost_to_go = job.cost_to_go;
     auto graph = lattice->graph(k);
     out.vertices = k;
     out.dispersion = graph->dispersion();
@@ -164,6 +165,10 @@ PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices) {
     options["dispersion"] = out.dispersion;
     options["edges"] = out.edges;
     auto p = std::make_unique<LatticePlanner>(graph, po);
+    if (const CostToGoTable* t = p->cost_to_go_table()) {
+      options["cost_to_go_build_ms"] = t->build_ms();
+      options["cost_to_go_mb"] = static_cast<double>(t->bytes()) / 1e6;
+    }
     lattice_planner = p.get();
     planner = std::move(p);
   } else {
@@ -186,6 +191,7 @@ PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices) {
     io.epsilon = job.epsilon;
     io.heuristic = job.heuristic;
     io.record_visited = job.record_visited;
+    io.lazy = job.check == CheckMode::lazy;
     auto p = std::make_unique<InputSamplingPlanner>(io);
     out.inputs = p->num_inputs();
     out.baseline = io;
@@ -242,10 +248,12 @@ PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices) {
   j["budget_ms"] = job.budget_ms;
   j["work_budget"] = job.work_budget ? json(job.work_budget) : json(nullptr);
   j["options"] = options;
-  j["options"]["lazy"] = job.planner == PlannerKind::lattice && job.check == CheckMode::lazy;
+  j["options"]["lazy"] = job.check == CheckMode::lazy;
   j["options"]["heuristic"] = to_string(job.heuristic);
   j["options"]["collision"] = job.dense_check ? "dense" : "traced";
   j["options"]["obstacle_heuristic"] = job.obstacle_heuristic;
+  j["options"]["cost_to_go"] = job.cost_to_go;
+  j["options"]["cost_to_go_used"] = out.result.stats.cost_to_go_table;
   return out;
 }
 

@@ -21,6 +21,7 @@
 #include "canopy/map/io.hpp"
 #include "canopy/mission/mission.hpp"
 #include "canopy/search/collision.hpp"
+#include "canopy/search/lattice_planner.hpp"
 #include "canopy/search/verify.hpp"
 #include "canopy/sim/sensor.hpp"
 #include "suite_internal.hpp"
@@ -220,12 +221,23 @@ struct SpeedRun {
     spec.vertices = p.forest_vertices;  // 0: the default member
     const std::size_t member = p.forest_vertices ? p.forest_vertices : flat->default_member();
     const auto lattice_planner = make_planner(spec, lattices);
+    PlannerSpec table_spec = spec;
+    table_spec.cost_to_go = true;
+    table_spec.check = CheckMode::lazy;  // with a tight heuristic most generated edges are never popped
+    const auto table_planner = make_planner(table_spec, lattices);
+    if (const auto* lp = dynamic_cast<const LatticePlanner*>(table_planner.get()); lp && lp->cost_to_go_table()) {
+      res.forest_table_build_ms = lp->cost_to_go_table()->build_ms();
+      res.forest_table_mb = static_cast<double>(lp->cost_to_go_table()->bytes()) / 1e6;
+    }
     spec.kind = PlannerKind::input_sampling;
     const auto baseline = make_planner(spec, lattices);
     const InputSamplingOptions bo = baseline_planner_options(spec, lattices);
     PlannerSpec peer_spec = spec;
     peer_spec.baseline.u_max = std::min(bo.u_max, dyn.limits.vmax / (2 * bo.dt * bo.dt));
     const auto peer = make_planner(peer_spec, lattices);
+    PlannerSpec peer_lazy_spec = peer_spec;
+    peer_lazy_spec.check = CheckMode::lazy;
+    const auto peer_lazy = make_planner(peer_lazy_spec, lattices);
     res.forest_baseline_u_max = bo.u_max;
     res.forest_peer_u_max = baseline_planner_options(peer_spec, lattices).u_max;
     const double radius = 0.3;
@@ -253,7 +265,7 @@ struct SpeedRun {
       maps.push_back({"authors' trees_dispersion_0.6.yaml", md.grid, md.start ? *md.start : v2(2, 5),
                       md.goal ? *md.goal : v2(78, 5), 0});
     }
-    int both = 0, both_peer = 0;
+    int both = 0, both_peer = 0, both_table = 0;
     for (const auto& m : maps) {
       const OccupancyGrid map = planning_map(m.raw, radius);
       const ClearanceField field(map);
@@ -270,26 +282,41 @@ struct SpeedRun {
       const PlanResult a = lattice_planner->plan(req);
       const PlanResult b = baseline->plan(req);
       const PlanResult c = peer->plan(req);
+      const PlanResult t = table_planner->plan(req);
+      const PlanResult cl = peer_lazy->plan(req);
+      run.peer_lazy = measure("vmax-grid baseline (lazy)", cl, m.raw, req, radius, dyn, run.findings);
       run.lattice = measure("lattice", a, m.raw, req, radius, dyn, run.findings);
+      run.lattice_table = measure("lattice+table", t, m.raw, req, radius, dyn, run.findings);
+      // With epsilon 1 the table keeps the optimum: a different cost is a finding.
+      if (spec.epsilon == 1 && a.solved() != t.solved())
+        run.findings += (run.findings.empty() ? "" : "; ") + std::string("lattice+table: solved differs from lattice");
+      else if (spec.epsilon == 1 && a.solved() && std::abs(a.cost - t.cost) > 1e-9 * std::max(1.0, a.cost))
+        run.findings += (run.findings.empty() ? "" : "; ") +
+                        fmt::format("lattice+table: cost {:.9g} differs from the lattice's {:.9g}", t.cost, a.cost);
       run.baseline = measure("baseline", b, m.raw, req, radius, dyn, run.findings);
       run.peer = measure("vmax-grid baseline", c, m.raw, req, radius, dyn, run.findings);
       const int k = static_cast<int>(res.forests.size());
       for (const auto& [name, pr, ok] : {std::tuple{"forests.lattice", &a, run.lattice.verified},
                                          std::tuple{"forests.input-sampling", &b, run.baseline.verified},
-                                         std::tuple{"forests.input-sampling-vmax-grid", &c, run.peer.verified}}) {
+                                         std::tuple{"forests.input-sampling-vmax-grid", &c, run.peer.verified},
+                                         std::tuple{"forests.lattice+table", &t, run.lattice_table.verified},
+                                         std::tuple{"forests.input-sampling-vmax-grid-lazy", &cl, run.peer_lazy.verified}}) {
         sample(name, k, *pr);
         res.samples.back().success = ok;
       }
-      auto ratios = [&](const char* suffix, const SpeedPlan& other) {
-        if (!run.lattice.verified || !other.verified) return false;
+      auto ratios = [&](const char* suffix, const SpeedPlan& mine, const SpeedPlan& other) {
+        if (!mine.verified || !other.verified) return false;
         res.samples.push_back({fmt::format("forests.flight-time ratio{}", suffix), k, true,
-                               run.lattice.duration / other.duration, "lattice/baseline"});
+                               mine.duration / other.duration, "lattice/baseline"});
         res.samples.push_back({fmt::format("forests.planning-time ratio{}", suffix), k, true,
-                               run.lattice.ms / std::max(other.ms, 1e-6), "lattice/baseline"});
+                               mine.ms / std::max(other.ms, 1e-6), "lattice/baseline"});
         return true;
       };
-      both += ratios("", run.baseline);
-      both_peer += ratios(" (vmax grid)", run.peer);
+      both += ratios("", run.lattice, run.baseline);
+      both_peer += ratios(" (vmax grid)", run.lattice, run.peer);
+      // Against the faster of the vmax-grid baseline's two checking modes on this map.
+      const SpeedPlan& best_peer = run.peer_lazy.verified && run.peer_lazy.ms < run.peer.ms ? run.peer_lazy : run.peer;
+      both_table += ratios(" (table, vmax grid)", run.lattice_table, best_peer);
       res.forests.push_back(run);
     }
     const std::string what = fmt::format("{} member of {} vertices{}, epsilon {}; {} maps (60x60 m forests, radius "
@@ -308,6 +335,16 @@ struct SpeedRun {
     const std::string peer_note = fmt::format("against the vmax-grid baseline; maps both solved: {} of {}", both_peer, maps.size());
     row("forests.flight-time ratio (vmax grid)", "lattice/baseline", peer_note);
     row("forests.planning-time ratio (vmax grid)", "lattice/baseline", peer_note);
+    row("forests.lattice+table", "ms",
+        fmt::format("the same lattice planner, lazy, with its free-space cost-to-go table (built once: {:.0f} ms, {:.1f} "
+                    "MB, not in the per-plan times); solved = verified",
+                    res.forest_table_build_ms, res.forest_table_mb));
+    row("forests.input-sampling-vmax-grid-lazy", "ms", "the vmax-grid baseline with lazy checking; solved = verified");
+    const std::string table_note = fmt::format(
+        "lattice+table against the faster of the vmax-grid baseline eager and lazy; maps both solved: {} of {}",
+        both_table, maps.size());
+    row("forests.flight-time ratio (table, vmax grid)", "lattice/baseline", table_note);
+    row("forests.planning-time ratio (table, vmax grid)", "lattice/baseline", table_note);
   }
 
   /// 4. Replanning steps: sensor update + one cycle of the replanning loop with the adaptive
@@ -431,7 +468,8 @@ SuiteOutput speed_output(const SpeedResult& res) {
   if (!res.forests.empty()) {
     Table ft({"map", "trees", "lattice flight s", "baseline flight s", "flight ratio", "lattice ms", "baseline ms",
               "lattice expansions", "baseline expansions",
-              fmt::format("vmax-grid baseline (u_max {:.3g}) flight s", res.forest_peer_u_max), "vmax-grid ms"});
+              fmt::format("vmax-grid baseline (u_max {:.3g}) flight s", res.forest_peer_u_max), "vmax-grid ms",
+              "vmax-grid expansions", "vmax-grid lazy ms", "lattice+table ms", "lattice+table expansions"});
     json fj = json::array();
     for (const auto& f : res.forests) {
       const auto flight = [](const SpeedPlan& sp) {
@@ -448,17 +486,23 @@ SuiteOutput speed_output(const SpeedResult& res) {
               both ? fmt::format("{:.3f}", f.lattice.duration / f.baseline.duration) : "-",
               fmt::format("{:.3g}", f.lattice.ms), fmt::format("{:.3g}", f.baseline.ms),
               std::to_string(f.lattice.expansions), std::to_string(f.baseline.expansions), flight(f.peer),
-              fmt::format("{:.3g}", f.peer.ms)});
+              fmt::format("{:.3g}", f.peer.ms), std::to_string(f.peer.expansions), fmt::format("{:.3g}", f.peer_lazy.ms),
+              fmt::format("{:.3g}", f.lattice_table.ms),
+              std::to_string(f.lattice_table.expansions)});
       fj.push_back({{"map", f.map},
                     {"trees", f.trees},
                     {"lattice", plan_json(f.lattice)},
                     {"baseline", plan_json(f.baseline)},
                     {"vmax_grid_baseline", plan_json(f.peer)},
+                    {"lattice_table", plan_json(f.lattice_table)},
+                    {"vmax_grid_baseline_lazy", plan_json(f.peer_lazy)},
                     {"findings", f.findings}});
     }
     out.summary["forests"] = fj;
     out.summary["forest_baseline_u_max"] = res.forest_baseline_u_max;
     out.summary["forest_vmax_grid_u_max"] = res.forest_peer_u_max;
+    out.summary["forest_table_build_ms"] = json_number(res.forest_table_build_ms);
+    out.summary["forest_table_mb"] = json_number(res.forest_table_mb);
     out.text += "\nforests: single plans, lattice default member vs baseline (every plan verified)\n" + ft.markdown();
     for (const auto& f : res.forests)
       if (!f.findings.empty()) out.text += fmt::format("{}: {}\n", f.map, f.findings);

@@ -214,6 +214,7 @@ PlanResult InputSamplingPlanner::plan(const PlanRequest& req) {
   };
   AStarOptions ao;
   ao.epsilon = opt_.epsilon;
+  ao.lazy = opt_.lazy;
   ao.record_visited = opt_.record_visited;
   return impl_->core.run(sp, req.start, req, ao, heuristic, impl_->solver, checker, term, res);
 }

@@ -130,6 +130,7 @@ void LatticePlannerOptions::validate() const {
     throw InvalidArgument(fmt::format("epsilon must be finite and >= 1, got {}", epsilon));
   if (!(start_cost_factor > 0)) throw InvalidArgument("start_cost_factor must be positive");
   collision.validate();
+  if (cost_to_go) cost_to_go_options.validate();
 }
 
 LatticePlanner::LatticePlanner(LatticeGraphPtr graph, LatticePlannerOptions options)
@@ -138,6 +139,7 @@ LatticePlanner::LatticePlanner(LatticeGraphPtr graph, LatticePlannerOptions opti
   if (graph_->num_vertices() == 0) throw InvalidArgument("LatticePlanner: the graph has no vertex");
   opt_.validate();
   impl_ = std::make_unique<Impl>(*graph_);
+  if (opt_.cost_to_go) table_ = std::make_shared<const CostToGoTable>(*graph_, opt_.cost_to_go_options);
   auto& speed = impl_->edge_speed;
   speed.resize(graph_->num_edges());
   auto& bounds = impl_->edge_bounds;
@@ -284,9 +286,17 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
     if (term.work_exhausted(st)) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
   }
   const bool use_field = req.forbidden && field.active();
-  const auto heuristic = [&](const State& s) {
-    const double h = heuristic_cost(opt_.heuristic, s, req.goal, lim, rho);
-    return use_field ? std::max(h, field.cost_bound(s.pos(), lim.vmax, rho)) : h;
+  // The free-space table serves ball goals only: with an exact final state the search may end
+  // by a shot from anywhere within the shot radius, which no lattice table bounds.
+  CostToGoTable::Query tq;
+  if (table_ && !req.goal.exact_final) tq = table_->prepare(VecX(req.goal.position - sp.anchor), req.goal.tolerance);
+  st.cost_to_go_table = tq.usable;
+  const CostToGoTable* table = tq.usable ? table_.get() : nullptr;
+  const auto heuristic = [&](const LatticeSpace::Payload& p, const State& s) {
+    double h = heuristic_cost(opt_.heuristic, s, req.goal, lim, rho);
+    if (use_field) h = std::max(h, field.cost_bound(s.pos(), lim.vmax, rho));
+    if (table && p.vertex != kNone) h = std::max(h, table->bound(tq, p.vertex, p.tile));
+    return h;
   };
   AStarOptions ao;
   ao.epsilon = opt_.epsilon;

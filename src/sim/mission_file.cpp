@@ -94,7 +94,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
                 "input_sampling", "lazy", "description", "objective", "cruise_fraction", "shot_radius",
                 "unfinished_penalty", "stop_at_goal", "stop_speed", "progress_window", "progress_min",
-                "braking_target", "obstacle_heuristic", "epsilon"});
+                "braking_target", "obstacle_heuristic", "epsilon", "cost_to_go"});
   MissionConfig& mc = m.sim.mission;
   PlannerSpec& ps = m.planner;
   if (auto n = root["planner"]) {
@@ -217,6 +217,13 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
       ps.baseline.validate();
     } catch (const InvalidArgument& e) {
       throw FormatError(source, "input_sampling", e.what());
+    }
+  }
+  if (auto n = root["cost_to_go"]) {
+    try {
+      ps.cost_to_go = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw FormatError(source, "cost_to_go", "expected true or false");
     }
   }
   if (auto n = root["epsilon"]) {

@@ -12,6 +12,7 @@ TEST(MissionFile, DefaultsAndFields) {
   EXPECT_EQ(d.planner.kind, PlannerKind::adaptive);
   EXPECT_TRUE(d.planner.lattices.empty());
   EXPECT_EQ(d.planner.check, CheckMode::planner_default);
+  EXPECT_FALSE(d.planner.cost_to_go);
   const MissionFile m = parse_mission_file(R"(planner: lattice
 lattices: [a.yaml, /abs/b.lattice]
 vertices: 50
@@ -24,6 +25,7 @@ global: {resolution: 0.5, algorithm: astar}
 sensor: {range: 8}
 adaptive: {window: 4, easy_margin: 0.2}
 lazy: true
+cost_to_go: true
 )",
                                            "m.yaml", "/base");
   EXPECT_EQ(m.planner.kind, PlannerKind::lattice);
@@ -38,6 +40,7 @@ lazy: true
   EXPECT_DOUBLE_EQ(m.sim.sensor.range, 8.0);
   EXPECT_EQ(m.planner.adaptive.window, 4);
   EXPECT_EQ(m.planner.check, CheckMode::lazy);
+  EXPECT_TRUE(m.planner.cost_to_go);
 }
 
 void expect_rejected(const std::string& yaml, const std::string& field) {
@@ -62,6 +65,7 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("window_size: [1]\n", "window_size");
   expect_rejected("adaptive: {window: 1, overrun_count: 2}\n", "adaptive");
   expect_rejected("lattices: []\n", "lattices");
+  expect_rejected("cost_to_go: sometimes\n", "cost_to_go");
   expect_rejected("[1, 2\n", "");
   EXPECT_THROW(read_mission_file("/nonexistent/mission.yaml"), FormatError);
 }

@@ -88,6 +88,7 @@ struct PlanJob {
   CheckMode check = CheckMode::planner_default;  ///< lattice planner: eager (default) or lazy
   bool dense_check = false;     ///< dense sampling instead of sphere tracing on the clearance field
   bool obstacle_heuristic = true;  ///< add the distance-field heuristic over the forbidden map
+  bool cost_to_go = false;  ///< lattice planner: build and use the free-space cost-to-go table (cost_to_go.hpp)
   PlanBaseline baseline;
   bool record_visited = false;  ///< keep the expanded states' positions (PlanOutput::visited)
 

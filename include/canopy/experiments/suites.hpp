@@ -322,6 +322,11 @@ struct SpeedForestRun {
   /// whose up-hold-down sequence ends exactly at vmax, so its velocity grid can cruise at the
   /// limit (the shared configuration's u_max = amax / dt may not: trees2d cruises at 1.2 of 2 m/s).
   SpeedPlan peer;
+  /// The lattice planner again with the free-space cost-to-go table (search/cost_to_go.hpp) and
+  /// lazy checking: the same optimal plan (its cost is compared), found with fewer expansions.
+  SpeedPlan lattice_table;
+  /// The vmax-grid baseline with lazy checking too (its ratio row uses the faster of the two).
+  SpeedPlan peer_lazy;
   std::string findings;  ///< per planner: why a plan was not solved, or what verify_plan found
 };
 
@@ -330,6 +335,8 @@ struct SpeedResult {
   std::string lattice;
   std::vector<SpeedForestRun> forests;
   double forest_baseline_u_max = 0, forest_peer_u_max = 0;  ///< jerk inputs of the two baselines
+  double forest_table_build_ms = 0;  ///< building the lattice member's cost-to-go table (once)
+  double forest_table_mb = 0;        ///< its size
   std::vector<SpeedSample> samples;
   std::vector<SpeedBenchmark> benchmarks;
 };

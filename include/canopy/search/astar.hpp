@@ -25,6 +25,7 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "canopy/bvp/bvp.hpp"
@@ -56,6 +57,7 @@ class AStarCore {
   /// Runs one query from `root` (already checked by check_request; the space prepared).
   /// `heuristic(state)` must be admissible for the goal region (and consistent for optimality
   /// without re-expansions). `solver` solves the shots; `checker` checks them on `map`.
+  /// `heuristic` may instead take (payload, state), for bounds indexed by the space's own state.
   /// Fills `res` (status, trajectory, cost, stats) and returns it.
   template <class Heuristic>
   PlanResult& run(Space& space, const Payload& root, const PlanRequest& req, const AStarOptions& opt,
@@ -97,7 +99,7 @@ class AStarCore {
       if (inserted) {
         Node m;
         m.payload = child;
-        m.h = terminal ? 0.0 : heuristic(space.state(child));
+        m.h = terminal ? 0.0 : eval_h(heuristic, space, child);
         nodes_.push_back(m);
         if (terminal) terminal_ = idx;
       }
@@ -119,7 +121,7 @@ class AStarCore {
         if constexpr (Space::kPayloadMayChange) {
           if (!terminal && !inserted) {
             m.payload = child;
-            m.h = heuristic(space.state(child));
+            m.h = eval_h(heuristic, space, child);
           }
         }
         m.g = g2;
@@ -192,7 +194,7 @@ class AStarCore {
       Node n;
       n.payload = root;
       n.g = 0;
-      n.h = heuristic(space.state(root));
+      n.h = eval_h(heuristic, space, root);
       nodes_.push_back(n);
       open_.push({eps * n.h, 0.0, 0, kNone, kNone});
     }
@@ -267,6 +269,13 @@ class AStarCore {
   }
 
   std::size_t nodes() const { return nodes_.size(); }
+  template <class Heuristic>
+  static double eval_h(const Heuristic& h, const Space& space, const Payload& p) {
+    if constexpr (std::is_invocable_v<const Heuristic&, const Payload&, const State&>)
+      return h(p, space.state(p));
+    else
+      return h(space.state(p));
+  }
   /// States re-opened by the last query (a cheaper path into an expanded state).
   std::uint64_t reopened() const { return reopened_; }
 

@@ -43,6 +43,9 @@ struct InputSamplingOptions {
   CollisionOptions collision;
   double max_duration = 20.0;        ///< of the optional exact final BVP segment
   bool record_visited = false;
+  /// Lazy collision checking, as LatticePlannerOptions::lazy: a primitive is checked when its
+  /// end state is popped (same plans; default eager).
+  bool lazy = false;
   /// Throws InvalidArgument naming the bad field (also u_max above the input's limit).
   void validate() const;
   /// Dynamics of the plans: d, q (2 for acc, 3 for jerk) and limits.

@@ -12,6 +12,7 @@
 #include "canopy/lattice/builder.hpp"
 #include "canopy/lattice/graph.hpp"
 #include "canopy/search/collision.hpp"
+#include "canopy/search/cost_to_go.hpp"
 #include "canopy/search/heuristic.hpp"
 #include "canopy/search/planner.hpp"
 #include "canopy/search/workspace.hpp"
@@ -34,7 +35,13 @@ struct LatticePlannerOptions {
   double start_cost_factor = 2.0;
   bool parallel_start = true;  ///< solve the start BVPs with TBB
   bool record_visited = false;  ///< keep the positions of expanded states (for figures)
-  /// Throws InvalidArgument for epsilon < 1, a bad factor or bad collision options.
+  /// Build the lattice's free-space cost-to-go table (cost_to_go.hpp) with the planner and use
+  /// it, combined by max with the other bounds, for every query into a goal ball without an
+  /// exact final state whose radius is <= the table's. Same optimal plans, fewer expansions;
+  /// the build costs time and memory once per planner (cost_to_go_table()->build_ms(), bytes()).
+  bool cost_to_go = false;
+  CostToGoOptions cost_to_go_options;
+  /// Throws InvalidArgument for epsilon < 1, a bad factor, bad collision or table options.
   void validate() const;
 };
 
@@ -57,11 +64,14 @@ class LatticePlanner final : public Planner {
   LatticePlannerOptions& options() { return opt_; }
   /// Positions of the states expanded by the last query (only with record_visited).
   const std::vector<VecX>& visited() const;
+  /// The free-space cost-to-go table (nullptr unless options().cost_to_go was set at construction).
+  const CostToGoTable* cost_to_go_table() const { return table_.get(); }
 
  private:
   struct Impl;
   LatticeGraphPtr graph_;
   LatticePlannerOptions opt_;
+  std::shared_ptr<const CostToGoTable> table_;
   std::unique_ptr<Impl> impl_;  ///< solver, bounds, per-edge speed bounds and the per-query workspace
 };
 

@@ -46,7 +46,8 @@ const char* to_string(PlannerKind k);
 /// Throws InvalidArgument for anything but the three names.
 PlannerKind parse_planner_kind(const std::string& s);
 
-/// Collision checking of the lattice planners: their default (eager), or forced.
+/// Collision checking of every planner of a spec (the lattice planners and the baseline): their
+/// default (eager), or forced.
 enum class CheckMode : std::uint8_t { planner_default, eager, lazy };
 
 /// Which planner flies and how it is built (canopy::make_planner in experiments/factory.hpp
@@ -61,6 +62,9 @@ struct PlannerSpec {
   /// Weighted A* (f = g + epsilon h) of every planner of the spec, the lattice planners and the
   /// baseline alike (>= 1; 1 is optimal).
   double epsilon = 1.0;
+  /// Lattice planners build the free-space cost-to-go table of each graph (search/cost_to_go.hpp)
+  /// and use it for ball goals (not for target objectives, whose shots it cannot bound).
+  bool cost_to_go = false;
 };
 
 struct MissionFile {
