@@ -151,6 +151,9 @@ void add_dispersion_sweep(CLI::App* b) {
   c->add_option("--work-budget", p->work_budget, "work units (collision-check equivalents) per plan")
       ->capture_default_str();
   c->add_flag("--lazy", [p](std::int64_t) { p->check = CheckMode::lazy; }, "lazy collision checking");
+  c->add_flag("--cost-to-go", p->cost_to_go,
+              "every member builds its free-space cost-to-go table first (same optimal plans, fewer expansions; "
+              "the build is not charged to the plans)");
   c->callback([f, p] {
     run_suite(*f, *p, run_dispersion_sweep, dispersion_sweep_output);
   });

@@ -113,6 +113,7 @@ DispersionSweepResult run_dispersion_sweep(const DispersionSweepParams& p, Latti
     s.lattices = {res.lattice};
     s.vertices = k;
     s.check = p.check;
+    s.cost_to_go = p.cost_to_go;
     specs.push_back(s);
   }
   const std::size_t nm = members.size(), maps = static_cast<std::size_t>(p.maps);
@@ -261,6 +262,7 @@ SuiteOutput dispersion_sweep_output(const DispersionSweepResult& res) {
                       {"robot_radius", p.robot_radius},
                       {"work_budget", p.work_budget},
                       {"lazy", p.check == CheckMode::lazy},
+                      {"cost_to_go", p.cost_to_go},
                       {"vmax", res.dynamics.limits.vmax},
                       {"amax", res.dynamics.limits.amax},
                       {"jmax", json_number(res.dynamics.limits.jmax)},

@@ -57,6 +57,8 @@ CostToGoTable::CostToGoTable(const LatticeGraph& g, CostToGoOptions options) : o
   const double P = period_;
   // The goal states (within tolerance of a goal in [0, P]^d) must lie in the table.
   const int need = static_cast<int>(std::ceil(opt_.tolerance / P + 1.5));
+  if (opt_.radius_tiles == 0)
+    opt_.radius_tiles = d == 2 ? std::max(need, static_cast<int>(std::lround(32.0 / P))) : need;
   if (opt_.radius_tiles < need)
     throw InvalidArgument(fmt::format("cost-to-go table: radius_tiles {} is too small for tolerance {} m and {} m tiles "
                                       "(the goal's states must lie in the table: at least {})",
@@ -100,18 +102,6 @@ CostToGoTable::CostToGoTable(const LatticeGraph& g, CostToGoOptions options) : o
     const double span = (opt_.radius_tiles + 1) * P;
     limit_ = 1.25 * (std::isfinite(vmax) && rho > 0 ? rho * span / vmax : span / std::max(reach_per_cost, 1e-12));
   }
-  // Domain of the backward Dijkstras: no state further out can be settled within the limit.
-  const int sr = static_cast<int>(std::ceil(opt_.tolerance / P)) + 2;  // seed tiles
-  const int M = std::max({opt_.radius_tiles, sr, static_cast<int>(std::ceil((reach_per_cost * limit_ + opt_.tolerance) / P + 1.5))});
-  const int dside = 2 * M + 1;
-  const std::size_t dtiles = static_cast<std::size_t>(std::pow(dside, d));
-  const double table_bytes = static_cast<double>(cells_) * (static_cast<double>(tiles_) + opt_.directions + 26) * n_ * 4;
-  const double work_bytes = static_cast<double>(dtiles) * n_ * 8 * 2;
-  if (table_bytes > 512e6 || work_bytes > 512e6 || dtiles * n_ >= 0xffffffffULL)
-    throw InvalidArgument(fmt::format("cost-to-go table: {:.0f} MB of table and {:.0f} MB per Dijkstra exceed 512 MB "
-                                      "(fewer cells_per_tile, a smaller radius_tiles or cost_limit)",
-                                      table_bytes / 1e6, work_bytes / 1e6));
-
   const int cpt = opt_.cells_per_tile;
   const double cw = P / cpt;
   auto cell_coords = [&](std::size_t c) {
@@ -122,9 +112,32 @@ CostToGoTable::CostToGoTable(const LatticeGraph& g, CostToGoOptions options) : o
     }
     return o;
   };
+  // Domain of the backward Dijkstras for a limit: no state further out can be settled within
+  // it. Throws when the table or the per-Dijkstra arrays would exceed 512 MB.
+  const int sr = static_cast<int>(std::ceil(opt_.tolerance / P)) + 2;  // seed tiles
+  auto domain = [&](double limit, bool throw_if_big) {
+    const int M = std::max({opt_.radius_tiles, sr, static_cast<int>(std::ceil((reach_per_cost * limit + opt_.tolerance) / P + 1.5))});
+    const std::size_t dtiles = static_cast<std::size_t>(std::pow(2 * M + 1, d));
+    const double table_bytes = static_cast<double>(cells_) * (static_cast<double>(tiles_) + opt_.directions + 26) * n_ * 4;
+    const double work_bytes = static_cast<double>(dtiles) * n_ * 8 * 2;
+    if (table_bytes > 512e6 || work_bytes > 512e6 || dtiles * n_ >= 0xffffffffULL) {
+      if (!throw_if_big) return -1;
+      throw InvalidArgument(fmt::format("cost-to-go table: {:.0f} MB of table and {:.0f} MB per Dijkstra exceed 512 MB "
+                                        "(fewer cells_per_tile, a smaller radius_tiles or cost_limit)",
+                                        table_bytes / 1e6, work_bytes / 1e6));
+    }
+    return M;
+  };
+  const int R = opt_.radius_tiles;
+  // The automatic limit starts from the cost of crossing the table at vmax and doubles (up to
+  // 4 times, within the memory bound) while more than 5 % of the table's states are unsettled,
+  // i.e. only bounded by the limit: a capped table is a weak one.
+  for (int attempt = 0;; ++attempt) {
+  const int M = domain(limit_, true);
+  const int dside = 2 * M + 1;
+  const std::size_t dtiles = static_cast<std::size_t>(std::pow(dside, d));
   near_.assign(cells_ * tiles_ * n_, 0.0f);
   std::vector<std::uint64_t> settled(cells_, 0);
-  const int R = opt_.radius_tiles;
 
   tbb::parallel_for(std::size_t{0}, cells_, [&](std::size_t c) {
     const std::array<int, 3> o = cell_coords(c);
@@ -203,6 +216,14 @@ CostToGoTable::CostToGoTable(const LatticeGraph& g, CostToGoOptions options) : o
     }
   });
   for (auto s : settled) settled_ += s;
+  std::size_t capped = 0;
+  const float cap = round_down(limit_);
+  for (float v : near_) capped += v >= cap;
+  unsettled_ = static_cast<double>(capped) / static_cast<double>(std::max<std::size_t>(near_.size(), 1));
+  if (opt_.cost_limit > 0 || unsettled_ <= 0.05 || attempt >= 4 || domain(2 * limit_, false) < 0) break;
+  limit_ *= 2;
+  settled_ = 0;
+  }
 
   // Far field: directions, kappa per direction, psi per (cell, direction).
   if (d == 2) {

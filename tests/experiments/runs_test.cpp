@@ -88,6 +88,31 @@ TEST(RunPlan, FilesAndMemoryGiveTheSamePlan) {
   EXPECT_GT(a.planning_map->occupied_fraction(), a.map->occupied_fraction());  // inflated
 }
 
+TEST(RunPlan, CostToGoTableAndLazyChecking) {
+  // --cost-to-go: the same optimal plan, the table recorded as used; --lazy reaches the
+  // baseline too (same cost as its eager plan).
+  LatticeProvider lattices(fs::temp_directory_path().string());
+  const PlanOutput plain = run_plan(memory_job(), lattices);
+  PlanJob job = memory_job();
+  job.cost_to_go = true;
+  const PlanOutput tabled = run_plan(job, lattices);
+  ASSERT_TRUE(plain.result.solved() && tabled.result.solved()) << tabled.result.message;
+  EXPECT_NEAR(tabled.result.cost, plain.result.cost, 1e-9 * plain.result.cost);
+  EXPECT_LE(tabled.result.stats.expansions, plain.result.stats.expansions);
+  EXPECT_TRUE(tabled.document["options"]["cost_to_go_used"].get<bool>());
+  EXPECT_GT(tabled.document["options"]["cost_to_go_build_ms"].get<double>(), 0.0);
+  EXPECT_FALSE(plain.document["options"]["cost_to_go_used"].get<bool>());
+  job = memory_job();
+  job.planner = PlannerKind::input_sampling;
+  const PlanOutput eager = run_plan(job, lattices);
+  job.check = CheckMode::lazy;
+  const PlanOutput lazy = run_plan(job, lattices);
+  ASSERT_TRUE(eager.result.solved() && lazy.result.solved());
+  EXPECT_NEAR(lazy.result.cost, eager.result.cost, 1e-9 * eager.result.cost);
+  EXPECT_TRUE(lazy.document["options"]["lazy"].get<bool>());
+  EXPECT_TRUE(lazy.baseline->lazy);
+}
+
 TEST(RunPlan, FailuresAreStatuses) {
   LatticeProvider lattices(fs::temp_directory_path().string());
   PlanJob job = memory_job();

@@ -383,6 +383,32 @@ DispersionSweepParams small_sweep(int threads) {
   return p;
 }
 
+TEST(DispersionSweepSuite, CostToGoTableKeepsEveryOptimalCost) {
+  // --cost-to-go: every member builds its table; the same optimal costs on every map both
+  // solve, nothing the plain sweep solves is lost, fewer expansions in total.
+  DispersionSweepParams p = small_sweep(1);
+  const DispersionSweepResult a = run_dispersion_sweep(p, provider());
+  p.cost_to_go = true;
+  const DispersionSweepResult b = run_dispersion_sweep(p, provider());
+  ASSERT_EQ(a.runs.size(), b.runs.size());
+  std::uint64_t ea = 0, eb = 0;
+  std::size_t both = 0;
+  for (std::size_t i = 0; i < a.runs.size(); ++i) {
+    if (a.runs[i].status == PlanStatus::solved) {
+      ASSERT_EQ(b.runs[i].status, PlanStatus::solved) << i;
+      EXPECT_NEAR(a.runs[i].cost, b.runs[i].cost, 1e-9 * a.runs[i].cost) << i;
+      EXPECT_TRUE(b.runs[i].verified) << b.runs[i].verify_findings;
+      EXPECT_TRUE(b.runs[i].stats.cost_to_go_table) << i;
+      ea += a.runs[i].stats.expansions;
+      eb += b.runs[i].stats.expansions;
+      ++both;
+    }
+  }
+  ASSERT_GT(both, 0u);
+  EXPECT_LT(eb, ea);
+  EXPECT_TRUE(dispersion_sweep_output(b).summary["setup"]["cost_to_go"].get<bool>());
+}
+
 TEST(DispersionSweepSuite, DeterministicAndVerified) {
   const DispersionSweepResult a = run_dispersion_sweep(small_sweep(1), provider());
   const DispersionSweepResult b = run_dispersion_sweep(small_sweep(2), provider());
@@ -496,7 +522,17 @@ TEST(SpeedSuite, ForestsBenchmarkVerifiesEveryPlanAndReportsRatiosOfMapsBothSolv
       }
     }
     both += f.lattice.verified && f.baseline.verified;
+    // The lattice planner with its cost-to-go table finds the same optimal plan (the suite
+    // compares the costs and reports a difference as a finding).
+    EXPECT_EQ(f.lattice.verified, f.lattice_table.verified) << f.map;
+    if (f.lattice.verified) {
+      EXPECT_NEAR(f.lattice_table.duration, f.lattice.duration, 1e-6) << f.map;
+    }
+    EXPECT_EQ(f.findings.find("differs"), std::string::npos) << f.findings;
+    EXPECT_EQ(f.peer_lazy.verified, f.peer.verified) << f.map;
   }
+  EXPECT_GT(r.forest_table_build_ms, 0.0);
+  EXPECT_GT(r.forest_table_mb, 0.0);
   std::size_t ratios = 0;
   for (const auto& s : r.samples) {
     EXPECT_TRUE(s.bench.rfind("forests.", 0) == 0) << "only the forests benchmark ran: " << s.bench;

@@ -224,6 +224,9 @@ struct DispersionSweepParams {
   double robot_radius = 0.3;  ///< [m]
   double work_budget = 20'000'000;  ///< work units per plan (collision-check equivalents, default WorkModel; deterministic)
   CheckMode check = CheckMode::planner_default;
+  /// Every member builds its free-space cost-to-go table first (search/cost_to_go.hpp; per
+  /// thread, not charged to the plans; DispersionSweepResult::table_build_ms).
+  bool cost_to_go = false;
   void validate() const;
 };
 

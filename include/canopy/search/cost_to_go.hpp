@@ -37,11 +37,14 @@ struct CostToGoOptions {
   /// Goal-ball radius the table is built for [m]; queries with a radius <= it can use it.
   double tolerance = 1.0;
   int cells_per_tile = 4;  ///< goal cells per tile axis (the table holds cells_per_tile^d Dijkstras)
-  int radius_tiles = 8;    ///< table states within this many tiles of the goal's tile
-  /// Where each backward Dijkstra stops (cost units); 0: 1.25 rho (radius_tiles + 1) 2 pmax / vmax.
+  /// Table states within this many tiles of the goal's tile; 0: automatic, 32 m in 2D
+  /// (round(32 / (2 pmax)) tiles) and the least allowed in 3D, never below the least allowed.
+  int radius_tiles = 0;
+  /// Where each backward Dijkstra stops (cost units). 0: automatic, from 1.25 rho (radius_tiles + 1)
+  /// 2 pmax / vmax, doubled (at most 4 times) while more than 5 % of the table is unsettled.
   double cost_limit = 0;
   int directions = 16;  ///< far-field directions in 2D (3D uses the 26 grid directions)
-  /// Throws InvalidArgument for a non-positive tolerance, fewer than 1 cell, negative radius,
+  /// Throws InvalidArgument for a non-positive tolerance, fewer than 1 cell, a negative radius,
   /// negative or NaN cost limit, fewer than 4 directions.
   void validate() const;
 };
@@ -76,6 +79,8 @@ class CostToGoTable {
   /// States settled by all the backward Dijkstras together (the build's work).
   std::uint64_t settled() const { return settled_; }
   std::size_t num_cells() const { return cells_; }
+  /// Fraction of the near-field entries only bounded by the cost limit (not settled).
+  double unsettled_fraction() const { return unsettled_; }
   std::size_t num_directions() const { return dirs_.size(); }
 
  private:
@@ -94,6 +99,7 @@ class CostToGoTable {
   std::vector<std::array<double, 3>> vpos_;  ///< vertex positions (tile 0)
   double build_ms_ = 0;
   std::uint64_t settled_ = 0;
+  double unsettled_ = 0;
 };
 
 }  // namespace canopy
