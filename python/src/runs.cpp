@@ -28,7 +28,8 @@ PlanPtr plan(const py::object& map, const py::object& lattice, const std::string
              double dispersion, const py::object& start, const py::object& goal, double goal_tol, double robot_radius,
              const std::string& unknown, double budget_ms, std::uint64_t work_budget, double epsilon,
              const std::string& heuristic, bool lazy, bool dense_check, const std::string& control, double u_max,
-             int levels, double dt, double vmax, double amax, double jmax, double rho, bool record_visited) {
+             int levels, double dt, double vmax, double amax, double jmax, double rho, bool record_visited,
+             bool cost_to_go) {
   PlanJob job;
   if (py::isinstance<MapData>(map)) job.map = map.cast<std::shared_ptr<MapData>>();
   else job.map_path = path_of(map);
@@ -56,6 +57,7 @@ PlanPtr plan(const py::object& map, const py::object& lattice, const std::string
   job.baseline.jmax = jmax;
   job.baseline.rho = rho;
   job.record_visited = record_visited;
+  job.cost_to_go = cost_to_go;
   py::gil_scoped_release release;
   return std::make_shared<PlanOutput>(run_plan(job, lattice_provider()));
 }
@@ -278,7 +280,7 @@ void bind_runs(py::module_& m) {
         py::arg("epsilon") = 1.0, py::arg("heuristic") = "min_time", py::arg("lazy") = false,
         py::arg("dense_check") = false, py::arg("control") = "jerk", py::arg("u_max") = 2.0, py::arg("levels") = 1,
         py::arg("dt") = 1.0, py::arg("vmax") = 0.0, py::arg("amax") = 0.0, py::arg("jmax") = 0.0,
-        py::arg("rho") = 0.0, py::arg("record_visited") = false,
+        py::arg("rho") = 0.0, py::arg("record_visited") = false, py::arg("cost_to_go") = false,
         R"doc(One plan, as `canopy plan` makes it (same options, same defaults, same PLAN.json).
 
 map: a Map, or a map file path (topic: the map topic of a ROS bag).  lattice: a Lattice, a lattice file, or a build config (.yaml,
@@ -296,6 +298,8 @@ dense_check: dense sampling instead of sphere tracing.
 Baseline: control 'jerk' | 'acc', u_max [m/s^3 or m/s^2], levels n (2n+1 inputs per axis),
     dt [s], and without a lattice vmax, amax, jmax, rho.
 record_visited: keep the expanded states (Plan.visited).
+cost_to_go: the lattice planner builds its free-space cost-to-go table first (same optimal plan,
+    fewer expansions; the build takes 0.1-2 s and is reported in the document's options).
 
 Returns a Plan whatever the planner's status; raises canopy.InvalidArgument or
 canopy.FormatError (both ValueErrors) with the CLI's messages for unusable input. The GIL is

@@ -23,6 +23,7 @@ def cli_plan(cli, work, map_file, *args, code=0):
 def without_time(doc):
     doc = json.loads(json.dumps(doc))
     del doc["stats"]["time_ms"]
+    doc["options"].pop("cost_to_go_build_ms", None)  # a wall time, like time_ms
     return doc
 
 
@@ -35,6 +36,8 @@ CASES = [
     ({"lazy": True, "epsilon": 2, "heuristic": "distance", "dense_check": True},
      ["--lazy", "--epsilon", 2, "--heuristic", "distance", "--dense-check"], 0),
     ({"planner": "input-sampling"}, ["--planner", "input-sampling"], 0),
+    ({"cost_to_go": True}, ["--cost-to-go"], 0),
+    ({"planner": "input-sampling", "lazy": True}, ["--planner", "input-sampling", "--lazy"], 0),
     ({"planner": "input-sampling", "control": "acc", "u_max": 1, "levels": 2, "dt": 0.5},
      ["--planner", "input-sampling", "--control", "acc", "--u-max", 1, "--levels", 2, "--dt", 0.5], 0),
     ({"work_budget": 1}, ["--work-budget", 1], 1),
