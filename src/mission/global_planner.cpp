@@ -311,6 +311,8 @@ void GlobalPlannerOptions::validate() const {
   if (!(replan_period > 0)) throw InvalidArgument("global planner: replan_period must be positive");
   if (!(switch_margin >= 0) || !std::isfinite(switch_margin))
     throw InvalidArgument("global planner: switch_margin must be finite and >= 0");
+  if (!(clearance >= 0) || !std::isfinite(clearance))
+    throw InvalidArgument("global planner: clearance must be finite and >= 0");
 }
 
 GlobalPlanner::GlobalPlanner(GlobalPlannerOptions options) : opt_(options) { opt_.validate(); }

@@ -165,12 +165,27 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   OccupancyGrid grown = known;
   grown.policy().unknown_is_occupied = false;
   grown.policy().outside_is_occupied = true;
-  grown = planning_map(grown, cfg_.robot_radius, cfg_.collision);
+  // With a clearance, passages narrower than radius + clearance are avoided whenever another
+  // route exists (the local planner's graphs rarely thread a gap a few cm wider than the robot):
+  // the global planner tries the map grown by both first, and a kept path that passes such a
+  // gap is replaced by a wide one even when that is longer.
+  const bool wide_first = cfg_.global.clearance > 0;
+  const OccupancyGrid known_free = grown;
+  grown = planning_map(known_free, cfg_.robot_radius, cfg_.collision);
+  const OccupancyGrid wide =
+      wide_first ? planning_map(known_free, cfg_.robot_radius + cfg_.global.clearance, cfg_.collision) : OccupancyGrid();
   const bool blocked = global_.found && global_planner_.blocked(grown, global_);
   if (!global_.found || blocked || now_ - last_global_ >= cfg_.global.replan_period - 1e-9) {
-    GlobalPath fresh = global_planner_.plan(grown, start_pos, goal_);
+    GlobalPath fresh;
+    bool fresh_wide = false;
+    if (wide_first) {
+      fresh = global_planner_.plan(wide, start_pos, goal_);
+      fresh_wide = fresh.found;
+    }
+    if (!fresh.found) fresh = global_planner_.plan(grown, start_pos, goal_);
+    const bool narrow = wide_first && global_.found && !blocked && fresh_wide && global_planner_.blocked(wide, global_);
     // Hysteresis: a free path is kept unless the new one is clearly shorter than what is left of it.
-    const bool keep = global_.found && !blocked && fresh.found &&
+    const bool keep = global_.found && !blocked && !narrow && fresh.found &&
                       remaining_length(global_.waypoints, start_pos) <= fresh.length + cfg_.global.switch_margin;
     if (!keep) {
       global_ = std::move(fresh);

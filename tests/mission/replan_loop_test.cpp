@@ -202,6 +202,44 @@ TEST(ReplanLoop, TargetPlansArriveAndRestAtTheGoal) {
   for (double t = 0; t < flown.duration(); t += 0.05) EXPECT_NEAR(flown.eval(0, t)[1], 10.0, 1e-6);
 }
 
+TEST(ReplanLoop, GlobalClearanceAvoidsNarrowGapsWhileAnotherRouteExists) {
+  // A wall across x = 10 with a 1.4 m gap on the straight line (y = 10) and a 3 m gap further
+  // down (y in [2, 5]). Robot radius 0.2: the 1.4 m gap is passable, so without a clearance the
+  // global path takes it (16 m); with 0.5 m of clearance it is too narrow and the path detours
+  // through the wide gap; when the wide gap is closed too, the narrow one is used after all.
+  auto hold = [](const PlanRequest& r, int) {
+    PlanResult res;
+    res.status = PlanStatus::solved;
+    PolySegment seg(2, 4, 0.0);
+    for (int i = 0; i < 2; ++i) seg.coeff(i, 0) = r.start(0, i);
+    res.trajectory.append(seg);
+    return res;
+  };
+  auto wall = [](bool wide_gap) {
+    OccupancyGrid g = known_free(20, 20);
+    for (int y = 0; y < 200; ++y)
+      for (int x = 98; x < 102; ++x) {
+        const double cy = (y + 0.5) * 0.1;
+        const bool gap = std::abs(cy - 10) < 0.7 || (wide_gap && cy > 2 && cy < 5);
+        if (!gap) g.set({x, y, 0}, Cell::occupied);
+      }
+    return g;
+  };
+  auto first_length = [&](double clearance, bool wide_gap) {
+    MissionConfig cfg = config();
+    cfg.global.clearance = clearance;
+    ScriptedPlanner planner(hold);
+    ReplanLoop loop(planner, cfg, v2(2, 10), v2(18, 10));
+    return loop.replan(wall(wide_gap)).global_length;
+  };
+  EXPECT_LT(first_length(0.0, true), 17.0);
+  EXPECT_GT(first_length(0.5, true), 19.0);
+  EXPECT_LT(first_length(0.5, false), 17.0) << "with no wide route the narrow gap is still used";
+  MissionConfig bad = config();
+  bad.global.clearance = -0.1;
+  EXPECT_THROW(bad.global.validate(), InvalidArgument);
+}
+
 TEST(ReplanLoop, HoldingStillSendsNoProgress) {
   MissionConfig cfg = config();
   cfg.progress_window = 2.0;

@@ -21,7 +21,7 @@ budget_ms: 200
 timing: wall
 robot_radius: 0.3
 window_size: [16, 12]
-global: {resolution: 0.5, algorithm: astar}
+global: {resolution: 0.5, algorithm: astar, clearance: 0.2}
 sensor: {range: 8}
 adaptive: {window: 4, easy_margin: 0.2}
 lazy: true
@@ -37,6 +37,8 @@ cost_to_go: true
   EXPECT_EQ(m.sim.mission.timing, TimingMode::wall);
   EXPECT_DOUBLE_EQ(m.sim.mission.window_size[1], 12.0);
   EXPECT_EQ(m.sim.mission.global.algorithm, GridSearch::astar);
+  EXPECT_DOUBLE_EQ(m.sim.mission.global.clearance, 0.2);
+  EXPECT_DOUBLE_EQ(d.sim.mission.global.clearance, 0.0);
   EXPECT_DOUBLE_EQ(m.sim.sensor.range, 8.0);
   EXPECT_EQ(m.planner.adaptive.window, 4);
   EXPECT_EQ(m.planner.check, CheckMode::lazy);
@@ -66,6 +68,7 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("adaptive: {window: 1, overrun_count: 2}\n", "adaptive");
   expect_rejected("lattices: []\n", "lattices");
   expect_rejected("cost_to_go: sometimes\n", "cost_to_go");
+  expect_rejected("global: {clearance: -1}\n", "global.clearance");
   expect_rejected("[1, 2\n", "");
   EXPECT_THROW(read_mission_file("/nonexistent/mission.yaml"), FormatError);
 }

@@ -66,6 +66,11 @@ struct GlobalPlannerOptions {
   /// shorter than its remaining length by more than this [m] (a blocked path is always
   /// replaced). Keeps the local goal from flipping between the sides of a trunk.
   double switch_margin = 1.0;
+  /// Extra clearance [m] the global path keeps from known obstacles beyond the robot radius:
+  /// the global planner first plans on the known map grown by radius + clearance (passages
+  /// narrower than that are avoided), and only when that finds no path on the map grown by the
+  /// radius alone. 0: the radius alone.
+  double clearance = 0.0;
   void validate() const;
 };
 
