@@ -89,7 +89,19 @@ AdaptivePlanner AdaptivePlanner::from_lattices(const std::vector<std::pair<std::
     }
     fams.emplace_back(name, std::move(graphs));
   }
-  return from_graphs(fams, std::move(options));
+  AdaptivePlanner ap = from_graphs(fams, std::move(options));
+  // The densest member of a family with a reduced control set falls back to its full edge set
+  // when its search exhausts the graph (LatticePlanner::set_fallback): the last resort before a
+  // slower family, or before stopping.
+  for (std::size_t f = 0; f < lattices.size(); ++f) {
+    const Lattice& lat = *lattices[f].second;
+    const std::size_t k = lat.family.empty() ? lat.default_member() : lat.family.back();
+    if (lat.reduction_bit(k) == 0) continue;
+    for (Family& fam : ap.families_)
+      if (fam.name == lattices[f].first && !fam.members.empty() && fam.members.back().vertices == k)
+        static_cast<LatticePlanner&>(*fam.members.back().planner).set_fallback(lat.graph(k, true));
+  }
+  return ap;
 }
 
 PlanResult AdaptivePlanner::plan(const PlanRequest& request) {

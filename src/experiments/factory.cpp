@@ -58,7 +58,7 @@ std::unique_ptr<Planner> make_planner(const PlannerSpec& spec, LatticeProvider& 
       if (k < 1 || k > lat->vertices.size())
         throw InvalidArgument(fmt::format("vertices {}: the lattice {} has {} vertices", k, spec.lattices.front(),
                                           lat->vertices.size()));
-      return std::make_unique<LatticePlanner>(lat->graph(k), lattice_planner_options(spec));
+      return LatticePlanner::for_member(*lat, k, lattice_planner_options(spec));
     }
     case PlannerKind::input_sampling:
       return std::make_unique<InputSamplingPlanner>(baseline_planner_options(spec, lattices));

@@ -165,6 +165,8 @@ PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices) {
     options["dispersion"] = out.dispersion;
     options["edges"] = out.edges;
     auto p = std::make_unique<LatticePlanner>(graph, po);
+    // The unreduced member when the search exhausts a reduced one (as every other front end).
+    if (lattice->reduction_bit(k) != 0) p->set_fallback(lattice->graph(k, true));
     if (const CostToGoTable* t = p->cost_to_go_table()) {
       options["cost_to_go_build_ms"] = t->build_ms();
       options["cost_to_go_mb"] = static_cast<double>(t->bytes()) / 1e6;
@@ -254,6 +256,7 @@ PlanOutput run_plan(const PlanJob& job, LatticeProvider& lattices) {
   j["options"]["obstacle_heuristic"] = job.obstacle_heuristic;
   j["options"]["cost_to_go"] = job.cost_to_go;
   j["options"]["cost_to_go_used"] = out.result.stats.cost_to_go_table;
+  j["options"]["full_graph_fallback"] = out.result.stats.full_graph;
   return out;
 }
 

@@ -1,6 +1,7 @@
 #include "canopy/search/lattice_planner.hpp"
 
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
@@ -239,7 +240,7 @@ std::optional<Termination::Stop> connect_start(const LatticeGraph& g, const Latt
 
 }  // namespace
 
-PlanResult LatticePlanner::plan(const PlanRequest& req) {
+PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
   const Termination term(req.budget, req.cancel);
   PlanResult res;
   res.epsilon = opt_.epsilon;
@@ -303,6 +304,55 @@ PlanResult LatticePlanner::plan(const PlanRequest& req) {
   ao.lazy = opt_.lazy;
   ao.record_visited = opt_.record_visited;
   return im.core.run(sp, root, req, ao, heuristic, im.solver, checker, term, res);
+}
+
+void LatticePlanner::set_fallback(LatticeGraphPtr full) {
+  if (!full) {
+    fallback_.reset();
+    return;
+  }
+  if (full->num_vertices() != graph_->num_vertices() || full->dim() != graph_->dim() ||
+      full->params().rho != graph_->params().rho || full->params().pmax != graph_->params().pmax)
+    throw InvalidArgument("LatticePlanner::set_fallback: the fallback graph has other vertices or parameters");
+  for (std::uint32_t i = 0; i < graph_->num_vertices(); ++i)
+    if (full->vertex(i).max_abs_diff(graph_->vertex(i)) != 0)
+      throw InvalidArgument("LatticePlanner::set_fallback: the fallback graph has other vertices");
+  fallback_ = std::make_unique<LatticePlanner>(std::move(full), opt_);
+}
+
+std::unique_ptr<LatticePlanner> LatticePlanner::for_member(const Lattice& lattice, std::size_t k, LatticePlannerOptions options) {
+  auto p = std::make_unique<LatticePlanner>(lattice.graph(k), options);
+  if (lattice.reduction_bit(k) != 0) p->set_fallback(lattice.graph(k, true));
+  return p;
+}
+
+PlanResult LatticePlanner::plan(const PlanRequest& req) {
+  const auto t0 = std::chrono::steady_clock::now();
+  PlanResult first = plan_once(req);
+  // Only a search that exhausted its graph (not a start no BVP connects: same vertices).
+  if (!fallback_ || first.status != PlanStatus::no_path || first.message != LatticeSpace{}.no_path_message()) return first;
+  // The same query on the unreduced graph, with what is left of the budget.
+  PlanRequest again = req;
+  const PlanStats& s1 = first.stats;
+  Budget& b = again.budget;
+  if (std::isfinite(b.work_units)) b.work_units = std::max(0.0, b.work_units - work_units(s1, b.work_model));
+  if (std::isfinite(b.wall_ms)) b.wall_ms = std::max(0.0, b.wall_ms - elapsed_ms(t0));
+  b.expansions = b.expansions > s1.expansions ? b.expansions - s1.expansions : 0;
+  PlanResult second = fallback_->plan_once(again);
+  PlanStats& s2 = second.stats;
+  s2.expansions += s1.expansions;
+  s2.generated += s1.generated;
+  s2.collision_checks += s1.collision_checks;
+  s2.online_bvps += s1.online_bvps;
+  s2.bound_tests += s1.bound_tests;
+  s2.shots += s1.shots;
+  s2.field_cells += s1.field_cells;
+  s2.peak_workspace = std::max(s2.peak_workspace, s1.peak_workspace);
+  s2.cost_to_go_table = s2.cost_to_go_table || s1.cost_to_go_table;
+  s2.full_graph = true;
+  s2.time_ms = elapsed_ms(t0);
+  if (second.status == PlanStatus::no_path) second.message = "the open list is exhausted, in the reduced and in the full control set";
+  return second;
 }
 
 }  // namespace canopy

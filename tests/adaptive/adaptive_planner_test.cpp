@@ -5,6 +5,8 @@
 #include "canopy/core/error.hpp"
 #include "canopy/lattice/builder.hpp"
 #include "canopy/lattice/config.hpp"
+#include "canopy/search/lattice_planner.hpp"
+#include "lattice/lattice_test_util.hpp"
 
 namespace canopy {
 namespace {
@@ -173,6 +175,27 @@ family: [6, 12]
   EXPECT_DOUBLE_EQ(p.dynamics().limits.vmax, 1.5);
   EXPECT_EQ(p.num_families(), 1);
   EXPECT_EQ(p.family_at(0).members.size(), lat.family.size());
+}
+
+TEST(AdaptivePlanner, TheDensestMemberOfAReducedFamilyFallsBackToItsFullControlSet) {
+  BuildConfig cfg = test::tiny_config();
+  cfg.max_vertices = 16;
+  cfg.family = {8, 16};
+  cfg.control_set_delta = 0.6;
+  const Lattice reduced = build_lattice(cfg);
+  cfg.control_set_delta = -1;  // not reduced
+  const Lattice plain = build_lattice(cfg);
+  ASSERT_LT(reduced.num_edges(16), reduced.num_edges(16, true));
+  const AdaptivePlanner ap = AdaptivePlanner::from_lattices({{"reduced", &reduced}, {"plain", &plain}});
+  for (int f = 0; f < ap.num_families(); ++f) {
+    const auto& fam = ap.family_at(f);
+    ASSERT_EQ(fam.members.size(), 2u);
+    const bool is_reduced = fam.name == "reduced";
+    EXPECT_FALSE(static_cast<const LatticePlanner&>(*fam.members.front().planner).has_fallback()) << fam.name;
+    EXPECT_EQ(static_cast<const LatticePlanner&>(*fam.members.back().planner).has_fallback(), is_reduced) << fam.name;
+  }
+  EXPECT_TRUE(LatticePlanner::for_member(reduced, 8)->has_fallback());
+  EXPECT_FALSE(LatticePlanner::for_member(plain, 16)->has_fallback());
 }
 
 }  // namespace

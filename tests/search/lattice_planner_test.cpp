@@ -348,3 +348,61 @@ TEST(LatticePlanner, StartInsideTheGoalRegionGivesAZeroLengthPlan) {
   EXPECT_EQ(res.trajectory.duration(), 0.0);
   EXPECT_EQ(res.stats.plan_graph_edges, 0u);
 }
+
+TEST(LatticePlanner, ExhaustedReducedGraphFallsBackToTheFullOne) {
+  // Reduced control set: 0 -> 2 -> 1 replaces the direct edge 0 -> 1 (a detour through
+  // (0.5, 1.5)). A box on the detour blocks it: the reduced graph has no path, the full graph's
+  // direct edge does; without the box the reduced graph's plan stands and no fallback runs.
+  auto graphs = [](bool full) {
+    HandGraph g(hand_params(false, 4.0));
+    g.add_vertex(0, 0);
+    g.add_vertex(2, 0);
+    g.add_vertex(1, 1.5);
+    g.add_edge(0, 2, {0, 0, 0}, 1.0);
+    g.add_edge(2, 1, {0, 0, 0}, 1.0);
+    if (full) g.add_edge(0, 1, {0, 0, 0}, 1.2);
+    return g.build();
+  };
+  for (const bool blocked : {false, true}) {
+    OccupancyGrid raw = free_map(4, 0.05);
+    if (blocked)
+      for (int y = 0; y < raw.size()[1]; ++y)
+        for (int x = 0; x < raw.size()[0]; ++x) {
+          const VecX q = raw.cell_center({x, y, 0});
+          if (std::abs(q[0] - 1.0) < 0.3 && std::abs(q[1] - 1.5) < 0.3) raw.set({x, y, 0}, Cell::occupied);
+        }
+    const OccupancyGrid map = planning_map(raw, 0.1);
+    const PlanRequest req = request(map, v2(0, 0), v2(2, 0), 0.2);
+    LatticePlanner reduced_only(graphs(false));
+    const PlanResult a = reduced_only.plan(req);
+    LatticePlanner with_fallback(graphs(false));
+    with_fallback.set_fallback(graphs(true));
+    ASSERT_TRUE(with_fallback.has_fallback());
+    const PlanResult b = with_fallback.plan(req);
+    ASSERT_TRUE(b.solved()) << b.message;
+    expect_valid_plan(b, raw, 0.1, with_fallback.dynamics(), req);
+    if (!blocked) {
+      ASSERT_TRUE(a.solved());
+      EXPECT_EQ(b.cost, a.cost);
+      EXPECT_FALSE(b.stats.full_graph);
+      EXPECT_NEAR(b.trajectory.duration(), 2.0, 1e-9) << "the detour";
+    } else {
+      EXPECT_EQ(a.status, PlanStatus::no_path);
+      EXPECT_TRUE(b.stats.full_graph);
+      EXPECT_NEAR(b.trajectory.duration(), 1.2, 1e-9) << "the direct edge";
+      EXPECT_GT(b.stats.expansions, a.stats.expansions) << "the stats of both searches add up";
+      // The fallback runs on what the first search left of the budget.
+      PlanRequest tight = req;
+      tight.budget = Budget::point_queries(a.stats.collision_checks + 1);
+      EXPECT_NE(with_fallback.plan(tight).status, PlanStatus::solved);
+    }
+  }
+  // A fallback of other vertices is refused.
+  HandGraph other(hand_params(false, 4.0));
+  other.add_vertex(0, 0);
+  other.add_vertex(3, 0);
+  other.add_vertex(1, 1.5);
+  other.add_edge(0, 1, {0, 0, 0}, 1.0);
+  LatticePlanner p(graphs(false));
+  EXPECT_THROW(p.set_fallback(other.build()), InvalidArgument);
+}

@@ -11,6 +11,7 @@
 #include "canopy/bvp/bvp.hpp"
 #include "canopy/lattice/builder.hpp"
 #include "canopy/lattice/graph.hpp"
+#include "canopy/lattice/lattice.hpp"
 #include "canopy/search/collision.hpp"
 #include "canopy/search/cost_to_go.hpp"
 #include "canopy/search/heuristic.hpp"
@@ -54,6 +55,8 @@ class LatticePlanner final : public Planner {
   LatticePlanner& operator=(LatticePlanner&&) noexcept;
 
   PlanResult plan(const PlanRequest& request) override;
+  /// The search on this graph alone (plan() adds the fallback).
+  PlanResult plan_once(const PlanRequest& request);
   std::string name() const override { return "lattice"; }
   const Dynamics& dynamics() const override { return graph_->dynamics(); }
   double rho() const override { return graph_->params().rho; }
@@ -67,11 +70,24 @@ class LatticePlanner final : public Planner {
   /// The free-space cost-to-go table (nullptr unless options().cost_to_go was set at construction).
   const CostToGoTable* cost_to_go_table() const { return table_.get(); }
 
+  /// A second graph of the same vertices with more edges (the member's unreduced control set,
+  /// Lattice::graph(k, true)): a query whose search ends with no path in this graph is run
+  /// again on it with the budget left, and its stats add up (PlanStats::full_graph). A reduced
+  /// control set keeps every edge that two others replace within (1 + delta) in *free space*;
+  /// in a pocket the two replacements may collide where the edge is free. Throws
+  /// InvalidArgument when the graph's vertices or parameters differ.
+  void set_fallback(LatticeGraphPtr full);
+  bool has_fallback() const { return fallback_ != nullptr; }
+  /// The planner of member k of `lattice`, with the unreduced member as its fallback when the
+  /// lattice's control set is reduced for k.
+  static std::unique_ptr<LatticePlanner> for_member(const Lattice& lattice, std::size_t k, LatticePlannerOptions options = {});
+
  private:
   struct Impl;
   LatticeGraphPtr graph_;
   LatticePlannerOptions opt_;
   std::shared_ptr<const CostToGoTable> table_;
+  std::unique_ptr<LatticePlanner> fallback_;
   std::unique_ptr<Impl> impl_;  ///< solver, bounds, per-edge speed bounds and the per-query workspace
 };
 

@@ -105,6 +105,7 @@ struct PlanStats {
   /// shot) or the baseline's primitives. 0 for a plan that is one start BVP or one shot.
   std::uint32_t plan_graph_edges = 0;
   bool cost_to_go_table = false;        ///< the lattice's free-space cost-to-go table served the heuristic
+  bool full_graph = false;              ///< the lattice planner fell back to the unreduced graph (set_fallback)
   double time_ms = 0;                  ///< wall-clock time of plan()
   std::size_t peak_workspace = 0;      ///< largest number of states held (open + closed)
 };
