@@ -294,6 +294,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     rec.wall_ms = res.stats.time_ms;
     rec.online_bvps = res.stats.online_bvps;
     rec.plan_graph_edges = res.stats.plan_graph_edges;
+    rec.full_graph = res.stats.full_graph;
     rec.generated = res.stats.generated;
     rec.bound_tests = res.stats.bound_tests;
     rec.field_cells = res.stats.field_cells;

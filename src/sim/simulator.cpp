@@ -138,6 +138,7 @@ SimResult simulate(const GroundTruth& truth, Planner& planner, const SimConfig& 
     if (rec.planned && is_timeout(rec.event, rec.status)) ++r.timeouts;
     if (rec.planned && rec.status != PlanStatus::solved) ++r.failures;
     if (!rec.committed) ++r.fallbacks;
+    r.full_graph_searches += rec.full_graph;
     if (rec.committed) {
       ++r.committed;
       r.committed_with_graph_edges += rec.plan_graph_edges > 0;
@@ -209,7 +210,7 @@ void write_log_csv(const SimResult& r, const std::string& path) {
   if (d == 3) out << ",local_goal_z";
   out << ",dispersion,vertices,family,level,status,committed,event,planning_ms,wall_ms,budget_ms,collision_checks,"
          "expansions,vmax,amax,period,revealed,decision,online_bvps,generated,no_progress,global_length,bound_tests,"
-         "field_cells,graph_edges\n";
+         "field_cells,graph_edges,full_graph\n";
   for (const auto& row : r.log) {
     const auto& rec = row.record;
     out << rec.index << ',' << num(rec.time) << ',' << num(rec.plan_start);
@@ -225,7 +226,7 @@ void write_log_csv(const SimResult& r, const std::string& path) {
         << ',' << rec.collision_checks << ',' << rec.expansions << ',' << num(rec.vmax) << ',' << num(rec.amax) << ','
         << num(rec.period) << ',' << row.revealed << ',' << csv_quote(row.decision) << ',' << rec.online_bvps << ','
         << rec.generated << ',' << (rec.no_progress ? 1 : 0) << ',' << num(rec.global_length) << ',' << rec.bound_tests
-        << ',' << rec.field_cells << ',' << rec.plan_graph_edges << '\n';
+        << ',' << rec.field_cells << ',' << rec.plan_graph_edges << ',' << (rec.full_graph ? 1 : 0) << '\n';
   }
 }
 
@@ -261,6 +262,7 @@ std::string summary_json(const SimResult& r, int indent) {
   j["fallbacks"] = r.fallbacks;
   j["committed_plans"] = r.committed;
   j["committed_with_graph_edges"] = r.committed_with_graph_edges;
+  j["full_graph_searches"] = r.full_graph_searches;
   j["dispersion_switches"] = r.dispersion_switches;
   j["family_switches"] = r.family_switches;
   j["collision_checks"] = r.collision_checks;

@@ -130,6 +130,7 @@ struct ReplanRecord {
   std::uint64_t bound_tests = 0;  ///< start-candidate bound tests (lattice planners)
   std::uint64_t field_cells = 0;  ///< cells of the obstacle-aware heuristic's field
   std::uint32_t plan_graph_edges = 0;  ///< graph edges in the plan (PlanStats::plan_graph_edges)
+  bool full_graph = false;  ///< the lattice planner searched its member's full edge set too (PlanStats::full_graph)
   double vmax = 0, amax = 0;  ///< limits of the planner's dynamics for this plan
   double period = 0;          ///< committed duration [s]
   bool global_replanned = false;

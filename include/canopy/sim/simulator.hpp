@@ -67,6 +67,7 @@ struct SimResult {
   /// Committed plans with at least one graph edge (a lattice edge or a baseline primitive),
   /// against committed plans that are one start connection or one final shot.
   std::uint64_t committed_with_graph_edges = 0, committed = 0;
+  std::uint64_t full_graph_searches = 0;  ///< replans whose lattice search fell back to the full edge set
   std::uint64_t dispersion_switches = 0, family_switches = 0;
   std::uint64_t collision_checks = 0;
   double planning_ms_total = 0;
