@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <functional>
 #include <queue>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
@@ -20,15 +19,196 @@ float round_down(double x) {
   return f;
 }
 
-struct ReverseEdge {
-  std::uint32_t from = 0;
-  std::array<int, 3> tile{0, 0, 0};  ///< the edge's tile offset (from tile 0 to `tile`)
-  double cost = 0;
-};
-
+using Tile = std::array<int, 3>;
 using Item = std::pair<double, std::uint32_t>;
 using MinHeap = std::priority_queue<Item, std::vector<Item>, std::greater<>>;
 constexpr std::uint32_t kNone32 = 0xffffffffu;
+
+/// Tile of index k in a block of (2 r + 1)^d tiles centred on tile 0 (axis 0 fastest).
+Tile tile_of(std::size_t k, int r, int d) {
+  Tile t{0, 0, 0};
+  for (int a = 0; a < d; ++a) {
+    t[a] = static_cast<int>(k % static_cast<std::size_t>(2 * r + 1)) - r;
+    k /= static_cast<std::size_t>(2 * r + 1);
+  }
+  return t;
+}
+/// The inverse of tile_of (the tile must lie in the block).
+std::size_t index_of(const Tile& t, int r, int d) {
+  std::size_t k = 0;
+  for (int a = d - 1; a >= 0; --a) k = k * static_cast<std::size_t>(2 * r + 1) + static_cast<std::size_t>(t[a] + r);
+  return k;
+}
+
+/// One lattice edge with its displacement (end position - start position, tile included).
+struct Edge {
+  std::uint32_t from = 0, to = 0;
+  double cost = 0;
+  Tile tile{0, 0, 0};
+  std::array<double, 3> disp{0, 0, 0};
+};
+
+/// What every step of the build reads: the graph's edges, reversed adjacency and geometry.
+struct Graph {
+  int d = 2;
+  std::size_t n = 0;
+  double P = 0;  ///< tile period
+  std::vector<std::array<double, 3>> pos;       ///< vertex positions (tile 0)
+  std::vector<Edge> edges;
+  std::vector<std::vector<std::uint32_t>> into;  ///< edge ids by end vertex
+  double reach_per_cost = 0;  ///< largest |displacement| / cost of any edge
+  int step = 1;               ///< the most tiles an edge moves along an axis
+
+  explicit Graph(const LatticeGraph& g) : d(g.dim()), n(g.num_vertices()), P(2 * g.params().pmax), pos(n), into(n) {
+    for (std::uint32_t j = 0; j < n; ++j)
+      for (int a = 0; a < d; ++a) pos[j][a] = g.vertex(j).pos()[a];
+    for (std::uint32_t i = 0; i < n; ++i)
+      for (const LatticeEdge& le : g.out_edges(i)) {
+        if (!(le.cost > 0)) throw InvalidArgument("cost-to-go table: an edge has a cost <= 0");
+        Edge e;
+        e.from = i;
+        e.to = le.to;
+        e.cost = le.cost;
+        double len2 = 0;
+        for (int a = 0; a < d; ++a) {
+          e.tile[a] = le.tile[a];
+          step = std::max(step, std::abs(e.tile[a]));
+          e.disp[a] = e.tile[a] * P + pos[le.to][a] - pos[i][a];
+          len2 += e.disp[a] * e.disp[a];
+        }
+        reach_per_cost = std::max(reach_per_cost, std::sqrt(len2) / e.cost);
+        into[e.to].push_back(static_cast<std::uint32_t>(edges.size()));
+        edges.push_back(e);
+      }
+  }
+  double project(const std::array<double, 3>& w, const std::array<double, 3>& v) const {
+    double p = 0;
+    for (int a = 0; a < d; ++a) p += w[a] * v[a];
+    return p;
+  }
+};
+
+/// Backward Dijkstra from every state within `tol` of the box [lo, lo + cw]^d (goal-tile frame)
+/// over the tiles |t|_inf <= M, stopping past `limit`. Fills dist (size (2M+1)^d n) and returns
+/// the number of settled states.
+std::uint64_t backward_dijkstra(const Graph& G, const std::array<double, 3>& lo, double cw, double tol, int seed_r,
+                                int M, double limit, std::vector<double>& dist) {
+  const int d = G.d;
+  const std::size_t n = G.n;
+  const std::size_t block = static_cast<std::size_t>(std::pow(2 * M + 1, d));
+  dist.assign(block * n, kInf);
+  MinHeap heap;
+  const std::size_t seeds = static_cast<std::size_t>(std::pow(2 * seed_r + 1, d));
+  for (std::size_t k = 0; k < seeds; ++k) {
+    const Tile t = tile_of(k, seed_r, d);
+    for (std::uint32_t j = 0; j < n; ++j) {
+      double g2 = 0;
+      for (int a = 0; a < d; ++a) {
+        const double p = t[a] * G.P + G.pos[j][a];
+        const double gap = p < lo[a] ? lo[a] - p : (p > lo[a] + cw ? p - lo[a] - cw : 0.0);
+        g2 += gap * gap;
+      }
+      if (g2 > tol * tol) continue;
+      const std::size_t s = index_of(t, M, d) * n + j;
+      dist[s] = 0;
+      heap.push({0.0, static_cast<std::uint32_t>(s)});
+    }
+  }
+  std::uint64_t settled = 0;
+  while (!heap.empty()) {
+    const auto [dc, s] = heap.top();
+    heap.pop();
+    if (dc > dist[s]) continue;
+    if (dc > limit) break;
+    ++settled;
+    const Tile ts = tile_of(s / n, M, d);
+    for (const std::uint32_t id : G.into[s % n]) {
+      const Edge& e = G.edges[id];
+      Tile tf{0, 0, 0};
+      bool inside = true;
+      for (int a = 0; a < d; ++a) {
+        tf[a] = ts[a] - e.tile[a];
+        inside = inside && std::abs(tf[a]) <= M;
+      }
+      if (!inside) continue;
+      const std::size_t f = index_of(tf, M, d) * n + e.from;
+      if (dc + e.cost < dist[f]) {
+        dist[f] = dc + e.cost;
+        heap.push({dist[f], static_cast<std::uint32_t>(f)});
+      }
+    }
+  }
+  return settled;
+}
+
+/// The lattice's best cost per metre along w and a potential certifying it (see the header):
+/// bisection between the edge-wise ratio (always feasible) and above, each step a Bellman-Ford
+/// run whose potential pi (pi(to) <= pi(from) + r_e) certifies feasibility and whose parent
+/// graph's cycle certifies a negative cycle. Rate 0 when no edge moves along w.
+double best_rate(const Graph& G, const std::array<double, 3>& w, std::vector<double>& pi) {
+  const std::size_t n = G.n;
+  std::vector<double> proj(G.edges.size());
+  double lo = kInf;
+  for (std::size_t k = 0; k < G.edges.size(); ++k) {
+    proj[k] = G.project(w, G.edges[k].disp);
+    if (proj[k] > 1e-12) lo = std::min(lo, G.edges[k].cost / proj[k]);
+  }
+  pi.assign(n, 0.0);
+  if (!std::isfinite(lo)) return 0.0;
+  lo *= 1 - 1e-12;
+  std::vector<std::uint32_t> parent(n);
+  std::vector<std::uint8_t> mark(n);
+  auto feasible = [&](double kap, std::vector<double>& out) {
+    out.assign(n, 0.0);
+    parent.assign(n, kNone32);
+    for (std::size_t pass = 0; pass <= n; ++pass) {
+      bool changed = false;
+      for (std::size_t k = 0; k < G.edges.size(); ++k) {
+        const Edge& e = G.edges[k];
+        const double nv = out[e.from] + e.cost - kap * proj[k];
+        if (nv < out[e.to] - 1e-12 * (1 + std::abs(nv))) {
+          out[e.to] = nv;
+          parent[e.to] = e.from;
+          changed = true;
+        }
+      }
+      if (!changed) return true;
+      std::fill(mark.begin(), mark.end(), 0);
+      for (std::uint32_t v = 0; v < n; ++v) {
+        std::uint32_t u = v;
+        while (u != kNone32 && mark[u] == 0) {
+          mark[u] = 1;
+          u = parent[u];
+        }
+        if (u != kNone32 && mark[u] == 1) return false;  // a cycle of this walk: negative
+        for (u = v; u != kNone32 && mark[u] == 1; u = parent[u]) mark[u] = 2;
+      }
+    }
+    return false;
+  };
+  // Every reduced cost is >= 0 at the edge-wise ratio, so this holds; rate 0 is the safe answer
+  // should rounding say otherwise.
+  if (!feasible(lo, pi)) {
+    pi.assign(n, 0.0);
+    return 0.0;
+  }
+  std::vector<double> trial;
+  double hi = lo * 1.25;
+  for (; feasible(hi, trial); hi *= 1.25) {
+    lo = hi;
+    pi = trial;
+  }
+  for (int it = 0; it < 14; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    if (feasible(mid, trial)) {
+      lo = mid;
+      pi = trial;
+    } else {
+      hi = mid;
+    }
+  }
+  return lo;
+}
 
 }  // namespace
 
@@ -51,10 +231,12 @@ CostToGoTable::CostToGoTable(const LatticeGraph& g, CostToGoOptions options) : o
   if (!g.params().tiled) throw InvalidArgument("cost-to-go table: the lattice is not tiled");
   dim_ = g.dim();
   if (dim_ != 2 && dim_ != 3) throw InvalidArgument(fmt::format("cost-to-go table: {}D lattices are not supported", dim_));
-  n_ = g.num_vertices();
-  period_ = 2 * g.params().pmax;
+  const Graph G(g);
   const int d = dim_;
-  const double P = period_;
+  const double P = G.P;
+  n_ = G.n;
+  period_ = P;
+  vpos_ = G.pos;
   // The goal states (within tolerance of a goal in [0, P]^d) must lie in the table.
   const int need = static_cast<int>(std::ceil(opt_.tolerance / P + 1.5));
   if (opt_.radius_tiles == 0)
@@ -63,320 +245,121 @@ CostToGoTable::CostToGoTable(const LatticeGraph& g, CostToGoOptions options) : o
     throw InvalidArgument(fmt::format("cost-to-go table: radius_tiles {} is too small for tolerance {} m and {} m tiles "
                                       "(the goal's states must lie in the table: at least {})",
                                       opt_.radius_tiles, opt_.tolerance, P, need));
-  side_ = 2 * opt_.radius_tiles + 1;
-  tiles_ = static_cast<std::size_t>(std::pow(side_, d));
+  const int R = opt_.radius_tiles;
+  tiles_ = static_cast<std::size_t>(std::pow(2 * R + 1, d));
   cells_ = static_cast<std::size_t>(std::pow(opt_.cells_per_tile, d));
-
-  vpos_.resize(n_);
-  for (std::uint32_t j = 0; j < n_; ++j) {
-    vpos_[j] = {0, 0, 0};
-    for (int a = 0; a < d; ++a) vpos_[j][a] = g.vertex(j).pos()[a];
-  }
-  auto vp = [&](std::uint32_t j, int a) { return g.vertex(j).pos()[a]; };
-
-  // Reverse adjacency, and the largest displacement per unit cost (bounds the search domain).
-  std::vector<std::vector<ReverseEdge>> rev(n_);
-  double reach_per_cost = 0;
-  int step = 1;  // the most tiles an edge moves along an axis
-  for (std::uint32_t i = 0; i < n_; ++i) {
-    for (const LatticeEdge& e : g.out_edges(i)) {
-      ReverseEdge r;
-      r.from = i;
-      r.cost = e.cost;
-      double disp2 = 0;
-      for (int a = 0; a < d; ++a) {
-        r.tile[a] = e.tile[a];
-        step = std::max(step, std::abs(static_cast<int>(e.tile[a])));
-        const double D = e.tile[a] * P + vp(e.to, a) - vp(i, a);
-        disp2 += D * D;
-      }
-      if (!(e.cost > 0)) throw InvalidArgument("cost-to-go table: an edge has a cost <= 0");
-      reach_per_cost = std::max(reach_per_cost, std::sqrt(disp2) / e.cost);
-      rev[e.to].push_back(r);
-    }
-  }
-  const double vmax = g.dynamics().limits.vmax;
-  const double rho = g.params().rho;
-  limit_ = opt_.cost_limit;
-  if (limit_ == 0) {
-    const double span = (opt_.radius_tiles + 1) * P;
-    limit_ = 1.25 * (std::isfinite(vmax) && rho > 0 ? rho * span / vmax : span / std::max(reach_per_cost, 1e-12));
-  }
   const int cpt = opt_.cells_per_tile;
   const double cw = P / cpt;
-  auto cell_coords = [&](std::size_t c) {
-    std::array<int, 3> o{0, 0, 0};
-    for (int a = 0; a < d; ++a) {
-      o[a] = static_cast<int>(c % cpt);
-      c /= cpt;
-    }
-    return o;
+  auto cell_corner = [&](std::size_t c) {  // low corner of goal cell c in the goal-tile frame
+    std::array<double, 3> lo{0, 0, 0};
+    for (int a = 0; a < d; ++a, c /= static_cast<std::size_t>(cpt)) lo[a] = static_cast<double>(c % cpt) * cw;
+    return lo;
   };
-  // Domain of the backward Dijkstras for a limit: no state further out can be settled within
-  // it. Throws when the table or the per-Dijkstra arrays would exceed 512 MB.
-  const int sr = static_cast<int>(std::ceil(opt_.tolerance / P)) + 2;  // seed tiles
-  auto domain = [&](double limit, bool throw_if_big) {
-    const int M = std::max({opt_.radius_tiles, sr, static_cast<int>(std::ceil((reach_per_cost * limit + opt_.tolerance) / P + 1.5))});
-    const std::size_t dtiles = static_cast<std::size_t>(std::pow(2 * M + 1, d));
-    const double table_bytes = static_cast<double>(cells_) * (static_cast<double>(tiles_) + opt_.directions + 26) * n_ * 4;
-    const double work_bytes = static_cast<double>(dtiles) * n_ * 8 * 2;
-    if (table_bytes > 512e6 || work_bytes > 512e6 || dtiles * n_ >= 0xffffffffULL) {
-      if (!throw_if_big) return -1;
-      throw InvalidArgument(fmt::format("cost-to-go table: {:.0f} MB of table and {:.0f} MB per Dijkstra exceed 512 MB "
-                                        "(fewer cells_per_tile, a smaller radius_tiles or cost_limit)",
-                                        table_bytes / 1e6, work_bytes / 1e6));
-    }
-    return M;
-  };
-  const int R = opt_.radius_tiles;
-  // The automatic limit starts from the cost of crossing the table at vmax and doubles (up to
-  // 4 times, within the memory bound) while more than 5 % of the table's states are unsettled,
-  // i.e. only bounded by the limit: a capped table is a weak one.
-  for (int attempt = 0;; ++attempt) {
-  const int M = domain(limit_, true);
-  const int dside = 2 * M + 1;
-  const std::size_t dtiles = static_cast<std::size_t>(std::pow(dside, d));
-  near_.assign(cells_ * tiles_ * n_, 0.0f);
-  std::vector<std::uint64_t> settled(cells_, 0);
 
-  tbb::parallel_for(std::size_t{0}, cells_, [&](std::size_t c) {
-    const std::array<int, 3> o = cell_coords(c);
-    std::vector<double> dist(dtiles * n_, kInf);
-    MinHeap heap;
-    auto dlin = [&](const std::array<int, 3>& t) {
-      std::size_t k = 0;
-      for (int a = d - 1; a >= 0; --a) k = k * dside + static_cast<std::size_t>(t[a] + M);
-      return k;
-    };
-    // Seeds: every state within `tolerance` of the goal cell's box.
-    std::array<int, 3> t{0, 0, 0};
-    std::function<void(int)> seed = [&](int a) {
-      if (a == d) {
-        for (std::uint32_t j = 0; j < n_; ++j) {
-          double g2 = 0;
-          for (int b = 0; b < d; ++b) {
-            const double p = t[b] * P + vp(j, b), lo = o[b] * cw, hi = lo + cw;
-            const double gap = p < lo ? lo - p : (p > hi ? p - hi : 0.0);
-            g2 += gap * gap;
-          }
-          if (g2 <= opt_.tolerance * opt_.tolerance) {
-            const std::size_t s = dlin(t) * n_ + j;
-            dist[s] = 0;
-            heap.push({0.0, static_cast<std::uint32_t>(s)});
-          }
-        }
-        return;
+  // Near field. The domain of a limit: no state further out can be settled within it.
+  const int seed_r = static_cast<int>(std::ceil(opt_.tolerance / P)) + 2;
+  auto domain = [&](double limit) {
+    return std::max({R, seed_r, static_cast<int>(std::ceil((G.reach_per_cost * limit + opt_.tolerance) / P + 1.5))});
+  };
+  auto too_big = [&](int M) {
+    const double table_bytes = static_cast<double>(cells_) * (static_cast<double>(tiles_) + opt_.directions + 26) * n_ * 4;
+    const double block = std::pow(2 * M + 1, d) * static_cast<double>(n_);
+    return table_bytes > 512e6 || block * 16 > 512e6 || block >= 4e9;
+  };
+  const double vmax = g.dynamics().limits.vmax, rho = g.params().rho;
+  limit_ = opt_.cost_limit;
+  if (limit_ == 0) {
+    const double span = (R + 1) * P;
+    limit_ = 1.25 * (std::isfinite(vmax) && rho > 0 ? rho * span / vmax : span / std::max(G.reach_per_cost, 1e-12));
+  }
+  if (too_big(domain(limit_)))
+    throw InvalidArgument("cost-to-go table: more than 512 MB of table or per Dijkstra (fewer cells_per_tile, a smaller "
+                          "radius_tiles or cost_limit)");
+  // The automatic limit doubles (up to 4 times, within the memory bound) while more than 5 % of
+  // the table is unsettled, i.e. only bounded by the limit: a capped table is a weak one.
+  for (int attempt = 0;; ++attempt) {
+    const int M = domain(limit_);
+    near_.assign(cells_ * tiles_ * n_, 0.0f);
+    std::vector<std::uint64_t> settled(cells_, 0);
+    tbb::parallel_for(std::size_t{0}, cells_, [&](std::size_t c) {
+      std::vector<double> dist;
+      settled[c] = backward_dijkstra(G, cell_corner(c), cw, opt_.tolerance, seed_r, M, limit_, dist);
+      // Keep the table's tiles; anything not settled within the limit costs at least the limit.
+      for (std::size_t tt = 0; tt < tiles_; ++tt) {
+        const std::size_t base = index_of(tile_of(tt, R, d), M, d) * n_;
+        float* out = &near_[(c * tiles_ + tt) * n_];
+        for (std::uint32_t j = 0; j < n_; ++j) out[j] = round_down(std::min(dist[base + j], limit_));
       }
-      for (t[a] = -sr; t[a] <= sr; ++t[a]) seed(a + 1);
-      t[a] = 0;
-    };
-    seed(0);
-    std::uint64_t count = 0;
-    while (!heap.empty()) {
-      const auto [dc, s] = heap.top();
-      heap.pop();
-      if (dc > dist[s]) continue;
-      if (dc > limit_) break;
-      ++count;
-      const std::uint32_t j = static_cast<std::uint32_t>(s % n_);
-      std::size_t k = s / n_;
-      std::array<int, 3> ts{0, 0, 0};
-      for (int a = 0; a < d; ++a) {
-        ts[a] = static_cast<int>(k % dside) - M;
-        k /= dside;
-      }
-      for (const ReverseEdge& r : rev[j]) {
-        std::array<int, 3> tf{0, 0, 0};
-        bool inside = true;
-        for (int a = 0; a < d; ++a) {
-          tf[a] = ts[a] - r.tile[a];
-          inside = inside && tf[a] >= -M && tf[a] <= M;
-        }
-        if (!inside) continue;
-        const std::size_t f = dlin(tf) * n_ + r.from;
-        const double nd = dc + r.cost;
-        if (nd < dist[f]) {
-          dist[f] = nd;
-          heap.push({nd, static_cast<std::uint32_t>(f)});
-        }
-      }
-    }
-    settled[c] = count;
-    // Keep the table's tiles; anything not settled within the limit costs at least the limit.
-    for (std::size_t tt = 0; tt < tiles_; ++tt) {
-      std::array<int, 3> tb{0, 0, 0};
-      std::size_t k = tt;
-      for (int a = 0; a < d; ++a) {
-        tb[a] = static_cast<int>(k % side_) - R;
-        k /= side_;
-      }
-      const std::size_t base = dlin(tb) * n_;
-      float* out = &near_[(c * tiles_ + tt) * n_];
-      for (std::uint32_t j = 0; j < n_; ++j) out[j] = round_down(std::min(dist[base + j], limit_));
-    }
-  });
-  for (auto s : settled) settled_ += s;
-  std::size_t capped = 0;
-  const float cap = round_down(limit_);
-  for (float v : near_) capped += v >= cap;
-  unsettled_ = static_cast<double>(capped) / static_cast<double>(std::max<std::size_t>(near_.size(), 1));
-  if (opt_.cost_limit > 0 || unsettled_ <= 0.05 || attempt >= 4 || domain(2 * limit_, false) < 0) break;
-  limit_ *= 2;
-  settled_ = 0;
+    });
+    settled_ = 0;
+    for (auto s : settled) settled_ += s;
+    const float cap = round_down(limit_);
+    std::size_t capped = 0;
+    for (float v : near_) capped += v >= cap;
+    unsettled_ = static_cast<double>(capped) / static_cast<double>(std::max<std::size_t>(near_.size(), 1));
+    if (opt_.cost_limit > 0 || unsettled_ <= 0.05 || attempt >= 4 || too_big(domain(2 * limit_))) break;
+    limit_ *= 2;
   }
 
-  // Far field: directions, kappa per direction, psi per (cell, direction).
+  // Far field: directions, the rate kappa_w and its certificate pi_w per direction, psi per
+  // (cell, direction).
   if (d == 2) {
     for (int k = 0; k < opt_.directions; ++k) {
       const double th = 2 * M_PI * k / opt_.directions;
       dirs_.push_back({std::cos(th), std::sin(th), 0});
     }
   } else {
-    for (int z = -1; z <= 1; ++z)
-      for (int y = -1; y <= 1; ++y)
-        for (int x = -1; x <= 1; ++x) {
-          if (x == 0 && y == 0 && z == 0) continue;
-          const double nrm = std::sqrt(static_cast<double>(x * x + y * y + z * z));
-          dirs_.push_back({x / nrm, y / nrm, z / nrm});
-        }
+    for (std::size_t k = 0; k < 27; ++k) {
+      const Tile t = tile_of(k, 1, 3);
+      if (t[0] == 0 && t[1] == 0 && t[2] == 0) continue;
+      const double nrm = std::sqrt(static_cast<double>(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]));
+      dirs_.push_back({t[0] / nrm, t[1] / nrm, t[2] / nrm});
+    }
   }
   const std::size_t W = dirs_.size();
-  // Edges as flat arrays (from, to, cost, displacement) for the rate and potential passes.
-  struct FlatEdge {
-    std::uint32_t from, to;
-    double cost;
-    std::array<double, 3> disp;
-  };
-  std::vector<FlatEdge> flat;
-  for (std::uint32_t i = 0; i < n_; ++i)
-    for (const LatticeEdge& e : g.out_edges(i)) {
-      FlatEdge f{i, e.to, e.cost, {0, 0, 0}};
-      for (int a = 0; a < d; ++a) f.disp[a] = e.tile[a] * P + vp(e.to, a) - vp(i, a);
-      flat.push_back(f);
-    }
-  // kappa_w: the largest rate for which no cycle of the tiled graph has a negative reduced cost
-  // sum_e (c_e - kappa <w, Delta_e>), i.e. the lattice's best cost per metre along w (a
-  // minimum-ratio cycle), found by bisection between the edge-wise ratio (always feasible) and
-  // above; each test is a Bellman-Ford pass sequence whose potential pi (pi(to) <= pi(from) +
-  // r_e) certifies feasibility, and a cycle in its parent graph certifies a negative cycle.
   kappa_.assign(W, 0.0);
   std::vector<std::vector<double>> pi(W);
-  tbb::parallel_for(std::size_t{0}, W, [&](std::size_t w) {
-    std::vector<double> proj(flat.size());
-    double lo = kInf;
-    for (std::size_t k = 0; k < flat.size(); ++k) {
-      proj[k] = 0;
-      for (int a = 0; a < d; ++a) proj[k] += dirs_[w][a] * flat[k].disp[a];
-      if (proj[k] > 1e-12) lo = std::min(lo, flat[k].cost / proj[k]);
-    }
-    std::vector<double> pot(n_, 0.0);
-    if (!std::isfinite(lo)) {  // no edge moves along w: nothing bounds the rate
-      pi[w] = pot;
-      return;
-    }
-    lo *= 1 - 1e-12;
-    std::vector<std::uint32_t> parent(n_);
-    std::vector<std::uint8_t> mark(n_);
-    // True (and pot = a certificate) when no negative cycle exists at rate kap.
-    auto feasible = [&](double kap, std::vector<double>& out) {
-      out.assign(n_, 0.0);
-      parent.assign(n_, kNone32);
-      for (std::size_t pass = 0; pass <= n_; ++pass) {
-        bool changed = false;
-        for (std::size_t k = 0; k < flat.size(); ++k) {
-          const double nv = out[flat[k].from] + flat[k].cost - kap * proj[k];
-          if (nv < out[flat[k].to] - 1e-12 * (1 + std::abs(nv))) {
-            out[flat[k].to] = nv;
-            parent[flat[k].to] = flat[k].from;
-            changed = true;
-          }
-        }
-        if (!changed) return true;
-        // A cycle in the parent graph is a negative cycle.
-        std::fill(mark.begin(), mark.end(), 0);
-        for (std::uint32_t v = 0; v < n_; ++v) {
-          if (mark[v]) continue;
-          std::uint32_t u = v;
-          while (u != kNone32 && mark[u] == 0) {
-            mark[u] = 1;
-            u = parent[u];
-          }
-          if (u != kNone32 && mark[u] == 1) return false;
-          for (u = v; u != kNone32 && mark[u] == 1; u = parent[u]) mark[u] = 2;
-        }
-      }
-      return false;
-    };
-    double hi = lo * 1.25;
-    std::vector<double> trial;
-    if (!feasible(lo, pot)) {
-      // Cannot happen (every reduced cost is >= 0 at the edge-wise ratio); keep rate 0.
-      kappa_[w] = 0;
-      pi[w].assign(n_, 0.0);
-      return;
-    }
-    while (feasible(hi, trial)) {
-      lo = hi;
-      pot = trial;
-      hi *= 1.25;
-    }
-    for (int it = 0; it < 14; ++it) {
-      const double mid = 0.5 * (lo + hi);
-      if (feasible(mid, trial)) {
-        lo = mid;
-        pot = trial;
-      } else {
-        hi = mid;
-      }
-    }
-    kappa_[w] = lo;
-    pi[w] = pot;
-
-  });
+  tbb::parallel_for(std::size_t{0}, W, [&](std::size_t w) { kappa_[w] = best_rate(G, dirs_[w], pi[w]); });
   psi_.assign(cells_ * W * n_, 0.0f);
   tbb::parallel_for(std::size_t{0}, cells_ * W, [&](std::size_t cw_idx) {
     const std::size_t c = cw_idx / W, w = cw_idx % W;
-    const std::array<int, 3> o = cell_coords(c);
+    const std::array<double, 3> ref = cell_corner(c);
     const double kap = kappa_[w];
     const std::vector<double>& pot = pi[w];
+    // b(i): the least H(u) - kappa <w, ref - pos(u)> over the copies u of vertex i where a path
+    // from outside can enter the table: an edge moves at most `step` tiles per axis, so its
+    // first table state lies in the ring |tile|_inf > R - step.
     std::vector<double> psi(n_, kInf);
-    // b(i): the least H(u) - kappa <w, ref - pos(u)> over the copies u of vertex i where a
-    // path from outside can enter the table: an edge moves at most `step` tiles per axis, so
-    // its first table state lies in the ring |tile|_inf > R - step.
     for (std::size_t tt = 0; tt < tiles_; ++tt) {
-      std::array<int, 3> tb{0, 0, 0};
-      std::size_t k = tt;
+      const Tile tb = tile_of(tt, R, d);
       int ring = 0;
-      for (int a = 0; a < d; ++a) {
-        tb[a] = static_cast<int>(k % side_) - R;
-        ring = std::max(ring, std::abs(tb[a]));
-        k /= side_;
-      }
-      if (ring <= R - step) continue;
+      for (int a = 0; a < d; ++a) ring = std::max(ring, std::abs(tb[a]));
+      if (ring <= R - G.step) continue;
       const float* h = &near_[(c * tiles_ + tt) * n_];
       for (std::uint32_t i = 0; i < n_; ++i) {
-        double proj = 0;
-        for (int a = 0; a < d; ++a) proj += dirs_[w][a] * (o[a] * cw - (tb[a] * P + vp(i, a)));
-        psi[i] = std::min(psi[i], static_cast<double>(h[i]) - kap * proj);
+        std::array<double, 3> delta{0, 0, 0};
+        for (int a = 0; a < d; ++a) delta[a] = ref[a] - (tb[a] * P + G.pos[i][a]);
+        psi[i] = std::min(psi[i], static_cast<double>(h[i]) - kap * G.project(dirs_[w], delta));
       }
     }
     // psi(i) = min(b(i), min_e r_e + psi(to_e)). The reduced costs r_e may be negative, but
     // r'_e = r_e + pi(from) - pi(to) >= 0 (Johnson): one multi-source Dijkstra backwards on
     // psi' = psi + pi, then psi = psi' - pi.
-    for (std::uint32_t i = 0; i < n_; ++i) psi[i] += pot[i];
     MinHeap heap;
-    for (std::uint32_t i = 0; i < n_; ++i) heap.push({psi[i], i});
+    for (std::uint32_t i = 0; i < n_; ++i) {
+      psi[i] += pot[i];
+      heap.push({psi[i], i});
+    }
     while (!heap.empty()) {
       const auto [pv, j] = heap.top();
       heap.pop();
       if (pv > psi[j]) continue;
-      for (const ReverseEdge& r : rev[j]) {
-        double proj = 0;
-        for (int a = 0; a < d; ++a) proj += dirs_[w][a] * (r.tile[a] * P + vp(j, a) - vp(r.from, a));
-        const double re = std::max(0.0, r.cost - kap * proj + pot[r.from] - pot[j]);
-        if (pv + re < psi[r.from]) {
-          psi[r.from] = pv + re;
-          heap.push({pv + re, r.from});
+      for (const std::uint32_t id : G.into[j]) {
+        const Edge& e = G.edges[id];
+        const double re = std::max(0.0, e.cost - kap * G.project(dirs_[w], e.disp) + pot[e.from] - pot[j]);
+        if (pv + re < psi[e.from]) {
+          psi[e.from] = pv + re;
+          heap.push({psi[e.from], e.from});
         }
       }
     }
@@ -421,9 +404,9 @@ double CostToGoTable::bound(const Query& q, std::uint32_t v, const std::array<in
   if (!q.usable || v >= n_) return 0;
   const int R = opt_.radius_tiles;
   if (in_table(q, tile)) {
-    std::size_t tt = 0;
-    for (int a = dim_ - 1; a >= 0; --a) tt = tt * side_ + static_cast<std::size_t>(tile[a] - q.goal_tile[a] + R);
-    return std::max(0.0, static_cast<double>(near_[(q.cell * tiles_ + tt) * n_ + v]));
+    Tile rel{0, 0, 0};
+    for (int a = 0; a < dim_; ++a) rel[a] = tile[a] - q.goal_tile[a];
+    return std::max(0.0, static_cast<double>(near_[(q.cell * tiles_ + index_of(rel, R, dim_)) * n_ + v]));
   }
   double delta[3] = {0, 0, 0};
   for (int a = 0; a < dim_; ++a) delta[a] = q.reference[a] - (tile[a] * period_ + vpos_[v][a]);

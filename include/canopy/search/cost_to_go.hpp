@@ -88,8 +88,7 @@ class CostToGoTable {
   int dim_ = 2;
   std::size_t n_ = 0;       ///< vertices
   double period_ = 0;       ///< tile period 2 pmax
-  int side_ = 0;            ///< 2 * radius_tiles + 1
-  std::size_t tiles_ = 0;   ///< side_^dim
+  std::size_t tiles_ = 0;   ///< (2 radius_tiles + 1)^dim
   std::size_t cells_ = 0;   ///< cells_per_tile^dim
   double limit_ = 0;
   std::vector<float> near_;  ///< [cell][table tile][vertex]
