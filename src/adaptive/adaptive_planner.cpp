@@ -57,28 +57,34 @@ AdaptiveController AdaptivePlanner::make_controller(const std::vector<Family>& f
 AdaptivePlanner::AdaptivePlanner(std::vector<Family> families, AdaptivePlannerOptions options)
     : families_(sorted(std::move(families))), opt_(std::move(options)), controller_(make_controller(families_, opt_)) {}
 
+AdaptivePlanner::Family AdaptivePlanner::make_family(const std::string& name, const std::vector<LatticeGraphPtr>& graphs,
+                                                     const LatticeGraphPtr& densest_fallback,
+                                                     const AdaptivePlannerOptions& options) {
+  Family f;
+  f.name = name;
+  for (const auto& g : graphs) {
+    if (!g) throw InvalidArgument(fmt::format("adaptive planner: family '{}' has a null graph", name));
+    Member m;
+    auto planner = std::make_unique<LatticePlanner>(g, options.lattice);
+    if (&g == &graphs.back() && densest_fallback) planner->set_fallback(densest_fallback);
+    m.planner = std::move(planner);
+    m.dispersion = g->dispersion();
+    m.vertices = g->num_vertices();
+    f.members.push_back(std::move(m));
+  }
+  return f;
+}
+
 AdaptivePlanner AdaptivePlanner::from_graphs(
     const std::vector<std::pair<std::string, std::vector<LatticeGraphPtr>>>& families, AdaptivePlannerOptions options) {
   std::vector<Family> fams;
-  for (const auto& [name, graphs] : families) {
-    Family f;
-    f.name = name;
-    for (const auto& g : graphs) {
-      if (!g) throw InvalidArgument(fmt::format("adaptive planner: family '{}' has a null graph", name));
-      Member m;
-      m.planner = std::make_unique<LatticePlanner>(g, options.lattice);
-      m.dispersion = g->dispersion();
-      m.vertices = g->num_vertices();
-      f.members.push_back(std::move(m));
-    }
-    fams.push_back(std::move(f));
-  }
+  for (const auto& [name, graphs] : families) fams.push_back(make_family(name, graphs, nullptr, options));
   return AdaptivePlanner(std::move(fams), std::move(options));
 }
 
 AdaptivePlanner AdaptivePlanner::from_lattices(const std::vector<std::pair<std::string, const Lattice*>>& lattices,
                                                AdaptivePlannerOptions options) {
-  std::vector<std::pair<std::string, std::vector<LatticeGraphPtr>>> fams;
+  std::vector<Family> fams;
   for (const auto& [name, lat] : lattices) {
     if (!lat) throw InvalidArgument("adaptive planner: null lattice");
     std::vector<LatticeGraphPtr> graphs;
@@ -87,21 +93,14 @@ AdaptivePlanner AdaptivePlanner::from_lattices(const std::vector<std::pair<std::
     } else {
       for (auto k : lat->family) graphs.push_back(lat->graph(k));
     }
-    fams.emplace_back(name, std::move(graphs));
+    // The densest member of a family with a reduced control set falls back to its full edge set
+    // when its search exhausts the graph (LatticePlanner::set_fallback): the last resort before a
+    // slower family, or before stopping.
+    const std::size_t k = graphs.back()->num_vertices();
+    const LatticeGraphPtr full = lat->reduction_bit(k) != 0 ? lat->graph(k, true) : nullptr;
+    fams.push_back(make_family(name, graphs, full, options));
   }
-  AdaptivePlanner ap = from_graphs(fams, std::move(options));
-  // The densest member of a family with a reduced control set falls back to its full edge set
-  // when its search exhausts the graph (LatticePlanner::set_fallback): the last resort before a
-  // slower family, or before stopping.
-  for (std::size_t f = 0; f < lattices.size(); ++f) {
-    const Lattice& lat = *lattices[f].second;
-    const std::size_t k = lat.family.empty() ? lat.default_member() : lat.family.back();
-    if (lat.reduction_bit(k) == 0) continue;
-    for (Family& fam : ap.families_)
-      if (fam.name == lattices[f].first && !fam.members.empty() && fam.members.back().vertices == k)
-        static_cast<LatticePlanner&>(*fam.members.back().planner).set_fallback(lat.graph(k, true));
-  }
-  return ap;
+  return AdaptivePlanner(std::move(fams), std::move(options));
 }
 
 PlanResult AdaptivePlanner::plan(const PlanRequest& request) {

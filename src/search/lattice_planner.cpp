@@ -317,7 +317,11 @@ void LatticePlanner::set_fallback(LatticeGraphPtr full) {
   for (std::uint32_t i = 0; i < graph_->num_vertices(); ++i)
     if (full->vertex(i).max_abs_diff(graph_->vertex(i)) != 0)
       throw InvalidArgument("LatticePlanner::set_fallback: the fallback graph has other vertices");
-  fallback_ = std::make_unique<LatticePlanner>(std::move(full), opt_);
+  // Without a cost-to-go table of its own: the fallback runs only when a search failed, and a
+  // second table (1-2 s per member) would be built for it at every construction.
+  LatticePlannerOptions o = opt_;
+  o.cost_to_go = false;
+  fallback_ = std::make_unique<LatticePlanner>(std::move(full), o);
 }
 
 std::unique_ptr<LatticePlanner> LatticePlanner::for_member(const Lattice& lattice, std::size_t k, LatticePlannerOptions options) {
@@ -329,8 +333,9 @@ std::unique_ptr<LatticePlanner> LatticePlanner::for_member(const Lattice& lattic
 PlanResult LatticePlanner::plan(const PlanRequest& req) {
   const auto t0 = std::chrono::steady_clock::now();
   PlanResult first = plan_once(req);
-  // Only a search that exhausted its graph (not a start no BVP connects: same vertices).
-  if (!fallback_ || first.status != PlanStatus::no_path || first.message != LatticeSpace{}.no_path_message()) return first;
+  // Only a search that exhausted its graph: no_path with no expansion means that no online BVP
+  // connected the start, and the full graph has the same vertices.
+  if (!fallback_ || first.status != PlanStatus::no_path || first.stats.expansions == 0) return first;
   // The same query on the unreduced graph, with what is left of the budget.
   PlanRequest again = req;
   const PlanStats& s1 = first.stats;

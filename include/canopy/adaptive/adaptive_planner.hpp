@@ -47,7 +47,8 @@ class AdaptivePlanner final : public Planner {
   /// Families of lattice graphs; each member gets a LatticePlanner with options.lattice.
   static AdaptivePlanner from_graphs(const std::vector<std::pair<std::string, std::vector<LatticeGraphPtr>>>& families,
                                      AdaptivePlannerOptions options = {});
-  /// The members listed in each lattice's `family` (or its default member when empty).
+  /// The members listed in each lattice's `family` (or its default member when empty); the
+  /// densest member of a reduced lattice falls back to its full edge set (make_family).
   static AdaptivePlanner from_lattices(const std::vector<std::pair<std::string, const Lattice*>>& lattices,
                                        AdaptivePlannerOptions options = {});
 
@@ -78,6 +79,10 @@ class AdaptivePlanner final : public Planner {
  private:
   const Member& current() const { return families_[controller_.family()].members[controller_.level()]; }
   static AdaptiveController make_controller(const std::vector<Family>& families, const AdaptivePlannerOptions& o);
+  /// Lattice planners of one family's graphs; the last (densest) gets `densest_fallback`
+  /// (LatticePlanner::set_fallback) when it is set.
+  static Family make_family(const std::string& name, const std::vector<LatticeGraphPtr>& graphs,
+                            const LatticeGraphPtr& densest_fallback, const AdaptivePlannerOptions& options);
 
   std::vector<Family> families_;
   AdaptivePlannerOptions opt_;

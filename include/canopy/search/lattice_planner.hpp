@@ -72,7 +72,8 @@ class LatticePlanner final : public Planner {
 
   /// A second graph of the same vertices with more edges (the member's unreduced control set,
   /// Lattice::graph(k, true)): a query whose search ends with no path in this graph is run
-  /// again on it with the budget left, and its stats add up (PlanStats::full_graph). A reduced
+  /// again on it with the budget left (without a cost-to-go table), and its stats add up
+  /// (PlanStats::full_graph). A reduced
   /// control set keeps every edge that two others replace within (1 + delta) in *free space*;
   /// in a pocket the two replacements may collide where the edge is free. Throws
   /// InvalidArgument when the graph's vertices or parameters differ.
