@@ -162,20 +162,19 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   // Global path: at its own rate, or when the known map blocks it.
   // It plans on the known map grown by the robot radius (unknown counted as free), so it
   // does not route through gaps the robot cannot pass.
-  OccupancyGrid grown = known;
-  grown.policy().unknown_is_occupied = false;
-  grown.policy().outside_is_occupied = true;
+  OccupancyGrid known_free = known;
+  known_free.policy().unknown_is_occupied = false;
+  known_free.policy().outside_is_occupied = true;
   // With a clearance, passages narrower than radius + clearance are avoided whenever another
   // route exists (the local planner's graphs rarely thread a gap a few cm wider than the robot):
   // the global planner tries the map grown by both first, and a kept path that passes such a
   // gap is replaced by a wide one even when that is longer.
   const bool wide_first = cfg_.global.clearance > 0;
-  const OccupancyGrid known_free = grown;
-  grown = planning_map(known_free, cfg_.robot_radius, cfg_.collision);
-  const OccupancyGrid wide =
-      wide_first ? planning_map(known_free, cfg_.robot_radius + cfg_.global.clearance, cfg_.collision) : OccupancyGrid();
+  const OccupancyGrid grown = planning_map(known_free, cfg_.robot_radius, cfg_.collision);
   const bool blocked = global_.found && global_planner_.blocked(grown, global_);
   if (!global_.found || blocked || now_ - last_global_ >= cfg_.global.replan_period - 1e-9) {
+    const OccupancyGrid wide =
+        wide_first ? planning_map(known_free, cfg_.robot_radius + cfg_.global.clearance, cfg_.collision) : OccupancyGrid();
     GlobalPath fresh;
     bool fresh_wide = false;
     if (wide_first) {
