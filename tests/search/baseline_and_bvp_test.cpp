@@ -100,9 +100,12 @@ OccupancyGrid forest(std::mt19937& rng, double L, const std::vector<VecX>& clear
 
 }  // namespace
 
-TEST(InputSampling, PlansValidTrajectoriesWithEqualCostUnderBothHeuristics) {
+TEST(InputSampling, PlansValidTrajectoriesWithEqualCostUnderBothHeuristicsAndLazyChecking) {
+  // Lazy checking (a primitive checked when its end state is popped) keeps A*'s optimal cost
+  // too, asks fewer point queries in total, and its plans pass the independent check.
   std::mt19937 rng(21);
   const Limits lim{3, 3, kInf};
+  std::uint64_t eager_checks = 0, lazy_checks = 0;
   for (int trial = 0; trial < 4; ++trial) {
     const VecX start = v2(-7, -7), goal = v2(7, 6);
     const OccupancyGrid raw = forest(rng, 10, {start, goal});
@@ -127,37 +130,18 @@ TEST(InputSampling, PlansValidTrajectoriesWithEqualCostUnderBothHeuristics) {
       EXPECT_EQ(res.stats.plan_graph_edges, res.trajectory.size()) << "no shots here: every segment is a primitive";
       EXPECT_GE(res.cost, 10.0 * res.trajectory.duration() - 1e-9);
       cost[h] = res.cost;
+      if (h == 1) eager_checks += res.stats.collision_checks;
     }
     EXPECT_NEAR(cost[0], cost[1], 1e-9);
-  }
-}
-
-TEST(InputSampling, LazyCheckingFindsTheSamePlansWithFewerQueries) {
-  // Lazy checking (a primitive checked when its end state is popped) keeps A*'s optimal cost;
-  // it asks fewer point queries in total, and every lazy plan passes the independent check.
-  std::mt19937 rng(31);
-  const Limits lim{3, 3, kInf};
-  std::uint64_t eager_checks = 0, lazy_checks = 0;
-  for (int trial = 0; trial < 4; ++trial) {
-    const VecX start = v2(-7, -7), goal = v2(7, 6);
-    const OccupancyGrid raw = forest(rng, 10, {start, goal});
-    const OccupancyGrid map = planning_map(raw, 0.2);
-    PlanRequest r;
-    r.map = &map;
-    r.start = State::at_rest(start, 3);
-    r.goal.position = goal;
-    r.goal.tolerance = 1.0;
     auto o = baseline_options(lim);
-    InputSamplingPlanner eager(o);
     o.lazy = true;
     InputSamplingPlanner lazy(o);
-    const PlanResult a = eager.plan(r), b = lazy.plan(r);
-    ASSERT_TRUE(a.solved() && b.solved()) << trial << ": " << a.message << " / " << b.message;
-    EXPECT_NEAR(a.cost, b.cost, 1e-9 * a.cost) << trial;
-    const VerifyReport rep = check(b, raw, 0.2, lazy, r);
+    const PlanResult res = lazy.plan(r);
+    ASSERT_TRUE(res.solved()) << trial << ": " << res.message;
+    EXPECT_NEAR(res.cost, cost[1], 1e-9 * cost[1]) << trial;
+    const VerifyReport rep = check(res, raw, 0.2, lazy, r);
     EXPECT_TRUE(rep.ok) << rep.summary();
-    eager_checks += a.stats.collision_checks;
-    lazy_checks += b.stats.collision_checks;
+    lazy_checks += res.stats.collision_checks;
   }
   EXPECT_LT(lazy_checks, eager_checks);
 }

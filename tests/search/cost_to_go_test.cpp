@@ -1,55 +1,18 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <map>
-#include <queue>
 #include <random>
-#include <tuple>
 
 #include "canopy/search/cost_to_go.hpp"
 #include "canopy/search/lattice_planner.hpp"
+#include "common/test_helpers.hpp"
 #include "search_test_util.hpp"
 
 using namespace canopy;
 using namespace canopy::test;
+using canopy::test::v2;
 
 namespace {
-
-VecX v2(double x, double y) {
-  VecX v(2);
-  v << x, y;
-  return v;
-}
-
-/// Exact free-space lattice cost from vertex `from` of tile 0 (anchor at the origin) into the
-/// ball of radius `tol` around `goal`, by forward Dijkstra over (vertex, tile) in a box of tiles
-/// wide enough that no optimal path leaves it (inf when the goal cannot be reached).
-double free_cost(const LatticeGraph& g, std::uint32_t from, const VecX& goal, double tol, int box) {
-  using Key = std::tuple<std::uint32_t, int, int>;
-  std::map<Key, double> best;
-  using Item = std::pair<double, Key>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
-  best[{from, 0, 0}] = 0;
-  pq.push({0.0, {from, 0, 0}});
-  while (!pq.empty()) {
-    const auto [c, k] = pq.top();
-    pq.pop();
-    if (c > best[k]) continue;
-    const auto [v, tx, ty] = k;
-    const VecX p = g.vertex(v).pos() + g.tile_origin({tx, ty, 0});
-    if ((p - goal).norm() <= tol) return c;
-    for (const LatticeEdge& e : g.out_edges(v)) {
-      const Key nk{e.to, tx + e.tile[0], ty + e.tile[1]};
-      if (std::abs(std::get<1>(nk)) > box || std::abs(std::get<2>(nk)) > box) continue;
-      const double nc = c + e.cost;
-      auto it = best.find(nk);
-      if (it != best.end() && it->second <= nc) continue;
-      best[nk] = nc;
-      pq.push({nc, nk});
-    }
-  }
-  return kInf;
-}
 
 CostToGoOptions small_table() {
   CostToGoOptions o;
@@ -77,6 +40,7 @@ TEST(CostToGo, BoundNeverExceedsTheExactFreeSpaceLatticeCost) {
   for (int trial = 0; trial < 6; ++trial) {
     const auto graph = random_graph(rng, 10, 6, 1.0);
     const CostToGoTable table(*graph, small_table());
+    const OccupancyGrid free = random_map(rng, 26.0, 0.5, 0, {}, 0.0);
     const Limits& lim = graph->dynamics().limits;
     for (int q = 0; q < 6; ++q) {
       const VecX goal = v2(gx(rng), gx(rng) * 0.5);
@@ -87,8 +51,9 @@ TEST(CostToGo, BoundNeverExceedsTheExactFreeSpaceLatticeCost) {
         gr.position = goal;
         gr.tolerance = tol;
         for (std::uint32_t j = 0; j < graph->num_vertices(); ++j) {
-          const int box = static_cast<int>(std::ceil(goal.cwiseAbs().maxCoeff() / 2.0)) + 6;
-          const double exact = free_cost(*graph, j, goal, tol, box);
+          // Exhaustive Dijkstra from vertex j on a free map 12 m wider than the goal's distance
+          // on every side (no optimal path leaves it).
+          const double exact = dijkstra_cost(*graph, free, VecX::Zero(2), gr, CollisionChecker{}, j);
           const double b = table.bound(tq, j, {0, 0, 0});
           ++checked;
           ASSERT_LE(b, exact * (1 + 1e-9) + 1e-9) << "trial " << trial << " goal " << goal.transpose() << " vertex " << j;

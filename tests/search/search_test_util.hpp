@@ -117,16 +117,16 @@ inline OccupancyGrid random_map(std::mt19937& rng, double L, double res, int box
 }
 
 /// Exhaustive Dijkstra over (vertex, tile) states of a graph anchored at `anchor` (start at
-/// vertex 0 of tile 0), with the same conservative edge test; returns the least cost into the
-/// goal region (inf when none). States are bounded by the map (leaving it is a collision).
+/// vertex `from` of tile 0), with the same conservative edge test; returns the least cost into
+/// the goal region (inf when none). States are bounded by the map (leaving it is a collision).
 inline double dijkstra_cost(const LatticeGraph& g, const OccupancyGrid& map, const VecX& anchor, const GoalRegion& goal,
-                            const CollisionChecker& checker) {
+                            const CollisionChecker& checker, std::uint32_t from = 0) {
   using Key = std::tuple<std::uint32_t, int, int>;
   std::map<Key, double> best;
   using Item = std::pair<double, Key>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> pq;
-  best[{0, 0, 0}] = 0;
-  pq.push({0.0, {0, 0, 0}});
+  best[{from, 0, 0}] = 0;
+  pq.push({0.0, {from, 0, 0}});
   std::uint64_t checks = 0;
   while (!pq.empty()) {
     const auto [c, k] = pq.top();
