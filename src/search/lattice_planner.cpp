@@ -173,12 +173,17 @@ namespace {
 /// feasible), pruned by rigorous lower bounds first. Every bound test and BVP is charged; the
 /// BVPs run in parallel and stop early when the query is cancelled or past its deadline.
 /// Returns the number of feasible edges, or the reason to stop.
+///
+/// `beats(to_rel)`: false for a vertex copy that cannot lie on a plan cheaper than one already
+/// known (its BVP lower bound plus the heuristic from it is no less); those are not solved, and
+/// the bound is not relaxed when none is left.
+template <class Beats>
 std::optional<Termination::Stop> connect_start(const LatticeGraph& g, const LatticePlannerOptions& opt,
                                                const BvpSolver& solver,
                                                const CostBound& bound, const State& start_rel,
                                                std::vector<std::pair<std::uint32_t, std::array<int, 3>>>& candidates,
                                                std::vector<StartEdge>& edges, const Termination& term, PlanStats& st,
-                                               std::size_t& feasible) {
+                                               std::size_t& feasible, const Beats& beats, bool known_plan) {
   const int d = g.dim();
   const int r = g.params().tiled ? 1 : 0;
   double limit = opt.start_cost_factor * g.dispersion();
@@ -195,7 +200,8 @@ std::optional<Termination::Stop> connect_start(const LatticeGraph& g, const Latt
           for (std::uint32_t j = 0; j < g.num_vertices(); ++j) {
             const State to = g.vertex(j).translated(off);
             ++st.bound_tests;
-            if (solver.lower_bound(start_rel, to) <= limit && !bound.at_least(start_rel, to, limit * (1 + 1e-9) + 1e-12))
+            if (solver.lower_bound(start_rel, to) <= limit && beats(to) &&
+                !bound.at_least(start_rel, to, limit * (1 + 1e-9) + 1e-12))
               candidates.emplace_back(j, tile);
           }
         }
@@ -233,9 +239,29 @@ std::optional<Termination::Stop> connect_start(const LatticeGraph& g, const Latt
       return Termination::Stop{PlanStatus::budget_exhausted, "wall-clock budget exhausted"};
     }
     for (const auto& se : edges) feasible += std::isfinite(se.cost) ? 1 : 0;
-    if (feasible > 0 || !std::isfinite(limit)) return std::nullopt;
+    if (feasible > 0 || known_plan || !std::isfinite(limit)) return std::nullopt;
   }
   return std::nullopt;
+}
+
+/// The cost of the shot from a moving start to the goal's exact final state when the search
+/// would try it (the start in the goal region or within the shot radius) and it is free;
+/// infinity otherwise. Its BVP and collision checks are charged.
+double start_shot_cost(const PlanRequest& req, const BvpSolver& solver, const CollisionChecker& checker,
+                       PlanStats& st) {
+  const GoalRegion& goal = req.goal;
+  if (!goal.exact_final || goal.max_shots == 0) return kInf;
+  const State& fin = *goal.exact_final;
+  const bool near = in_goal_region(req.start, goal) ||
+                    (goal.shot_radius > 0 && (VecX(req.start.pos()) - VecX(fin.pos())).norm() <= goal.shot_radius);
+  if (!near) return kInf;
+  ++st.online_bvps;
+  ++st.shots;
+  PolySegment seg;
+  const BvpResult br = solver.solve(req.start, fin, seg);
+  if (!br.ok()) return kInf;
+  const double speed = speed_bound(seg) * (1 + 1e-6) + 1e-9;
+  return checker.segment_free(*req.map, seg, VecX::Zero(req.start.dim()), speed, st.collision_checks) ? br.cost : kInf;
 }
 
 }  // namespace
@@ -268,19 +294,6 @@ PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
   const VecX neg_anchor = -sp.anchor;
   const State start_rel = req.start.translated(neg_anchor);
 
-  LatticeSpace::Payload root;
-  if (start_rel.max_abs_diff(g.vertex(0)) <= 1e-12) {
-    root.vertex = 0;  // a start at rest is vertex 0 of tile 0 exactly
-  } else {
-    // Connecting the start is its expansion, so it needs one from the budget too.
-    if (st.expansions >= req.budget.expansions) return finish(PlanStatus::budget_exhausted, "expansion budget exhausted");
-    std::size_t feasible = 0;
-    if (auto stop = connect_start(g, opt_, im.solver, im.start_bound, start_rel, im.start_candidates,
-                                  im.start_edges, term, st, feasible))
-      return finish(stop->status, stop->message);
-    if (feasible == 0) return finish(PlanStatus::no_path, "no online BVP connects the moving start to the lattice");
-    if (term.work_exhausted(st)) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
-  }
   ObstacleHeuristic& field = im.field;
   if (req.forbidden) {
     field.compute(*req.forbidden, req.goal, st);
@@ -299,6 +312,32 @@ PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
     if (table && p.vertex != kNone) h = std::max(h, table->bound(tq, p.vertex, p.tile));
     return h;
   };
+
+  LatticeSpace::Payload root;
+  if (start_rel.max_abs_diff(g.vertex(0)) <= 1e-12) {
+    root.vertex = 0;  // a start at rest is vertex 0 of tile 0 exactly
+  } else {
+    // Connecting the start is its expansion, so it needs one from the budget too.
+    if (st.expansions >= req.budget.expansions) return finish(PlanStatus::budget_exhausted, "expansion budget exhausted");
+    // A free shot from the start bounds the plan's cost: start edges to vertex copies whose
+    // BVP lower bound plus heuristic cannot beat it are not solved (the search finds the same
+    // optimal cost; in open space most of the connection's BVPs are saved).
+    const double known = opt_.start_shot_bound ? start_shot_cost(req, im.solver, checker, st) : kInf;
+    if (term.work_exhausted(st)) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
+    const double cap = known * (1 + 1e-9) + 1e-12;
+    const auto beats = [&](const State& to_rel) {
+      if (!std::isfinite(known)) return true;
+      const State to = to_rel.translated(sp.anchor);
+      return im.solver.lower_bound(start_rel, to_rel) + heuristic(LatticeSpace::Payload{}, to) < cap;
+    };
+    std::size_t feasible = 0;
+    if (auto stop = connect_start(g, opt_, im.solver, im.start_bound, start_rel, im.start_candidates,
+                                  im.start_edges, term, st, feasible, beats, std::isfinite(known)))
+      return finish(stop->status, stop->message);
+    if (feasible == 0 && !std::isfinite(known))
+      return finish(PlanStatus::no_path, "no online BVP connects the moving start to the lattice");
+    if (term.work_exhausted(st)) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
+  }
   AStarOptions ao;
   ao.epsilon = opt_.epsilon;
   ao.lazy = opt_.lazy;

@@ -242,6 +242,59 @@ TEST(LatticePlannerBvp, MovingStartConnectsByOnlineBvps) {
   }
 }
 
+TEST(LatticePlannerBvp, StartShotBoundKeepsOptimalCostsWithFewerBvps) {
+  // A moving start, a cruise target within shot range, random boxes: bounding the start
+  // connection by a free start shot must not change any optimal cost (epsilon 1) and must
+  // save online BVPs whenever the shot is free.
+  const SmallLattice& lat = test_lattice();
+  std::mt19937 rng(2024);
+  std::uniform_real_distribution<double> u(-1, 1), gx(2, 7);
+  int free_shot = 0, blocked_shot = 0, saved_much = 0;
+  std::uint64_t bvps_on = 0, bvps_off = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const VecX start = v2(-6 + u(rng), u(rng)), goal = v2(-6 + gx(rng), 2 * u(rng));
+    const OccupancyGrid raw = forest(rng, 10, {start, goal});
+    const OccupancyGrid map = planning_map(raw, 0.2);
+    PlanRequest r;
+    r.map = &map;
+    r.start = State::from(start, v2(1.5 + u(rng), 0.8 * u(rng)), v2(u(rng), u(rng)));
+    r.goal.position = goal;
+    r.goal.tolerance = 1.0;
+    r.goal.exact_final = State::from(goal, v2(2.0, 0.5 * u(rng)), v2(0, 0));
+    r.goal.shot_radius = 10;
+    r.goal.unfinished_cost = 10.0;
+    PlanResult res[2];
+    for (int on = 0; on < 2; ++on) {
+      LatticePlannerOptions o;
+      o.start_shot_bound = on == 1;
+      LatticePlanner planner(lat.graph(lat.default_member()), o);
+      res[on] = planner.plan(r);
+      if (res[on].solved()) {
+        const VerifyReport rep = check(res[on], raw, 0.2, planner, r);
+        EXPECT_TRUE(rep.ok) << "trial " << trial << ": " << rep.summary();
+      }
+    }
+    ASSERT_EQ(res[0].status, res[1].status) << "trial " << trial;
+    if (!res[0].solved()) continue;
+    EXPECT_NEAR(res[1].cost, res[0].cost, 1e-9 * res[0].cost) << "trial " << trial;
+    // One more BVP at most: the start shot, solved again by the search.
+    EXPECT_LE(res[1].stats.online_bvps, res[0].stats.online_bvps + 1) << "trial " << trial;
+    const bool shot_ends_plan = res[1].trajectory.size() == 1;
+    (shot_ends_plan ? free_shot : blocked_shot) += 1;
+    if (shot_ends_plan) {
+      bvps_on += res[1].stats.online_bvps;
+      bvps_off += res[0].stats.online_bvps;
+      if (5 * res[1].stats.online_bvps < 3 * res[0].stats.online_bvps) ++saved_much;
+    }
+  }
+  // Both kinds of case occur; where the plan is the start shot BVPs are saved, in many cases
+  // over 40 % of them (this small lattice's connection is already cut by its cost limit).
+  EXPECT_GE(free_shot, 5);
+  EXPECT_GE(blocked_shot, 5);
+  EXPECT_LT(bvps_on, bvps_off);
+  EXPECT_GE(saved_much, 5);
+}
+
 TEST(LatticePlannerBvp, HeuristicNeverExceedsBvpCosts) {
   // The cost of any primitive from x into the goal ball is at least the heuristic.
   const SmallLattice& lat = test_lattice();

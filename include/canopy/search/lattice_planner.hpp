@@ -35,6 +35,10 @@ struct LatticePlannerOptions {
   /// <= start_cost_factor * dispersion; when none is feasible the bound is multiplied by 4 once.
   double start_cost_factor = 2.0;
   bool parallel_start = true;  ///< solve the start BVPs with TBB
+  /// With an exact final state in shot range, a moving start first tries the shot; when it is
+  /// free, only start edges to vertex copies whose BVP lower bound plus heuristic is below the
+  /// shot's cost are solved. Same optimal cost (epsilon 1), far fewer online BVPs.
+  bool start_shot_bound = true;
   bool record_visited = false;  ///< keep the positions of expanded states (for figures)
   /// Build the lattice's free-space cost-to-go table (cost_to_go.hpp) with the planner and use
   /// it, combined by max with the other bounds, for every query into a goal ball without an
