@@ -244,24 +244,26 @@ std::optional<Termination::Stop> connect_start(const LatticeGraph& g, const Latt
   return std::nullopt;
 }
 
-/// The cost of the shot from a moving start to the goal's exact final state when the search
-/// would try it (the start in the goal region or within the shot radius) and it is free;
-/// infinity otherwise. Its BVP and collision checks are charged.
-double start_shot_cost(const PlanRequest& req, const BvpSolver& solver, const CollisionChecker& checker,
-                       PlanStats& st) {
+/// The shot from a moving start to the goal's exact final state, when the search would try it
+/// from the root (the start in the goal region or within the shot radius), solved and
+/// collision-checked with its work charged; nullopt when the search would not try it.
+std::optional<RootShot> start_shot(const PlanRequest& req, const BvpSolver& solver, const CollisionChecker& checker,
+                                   PlanStats& st) {
   const GoalRegion& goal = req.goal;
-  if (!goal.exact_final || goal.max_shots == 0) return kInf;
+  if (!goal.exact_final || goal.max_shots == 0) return std::nullopt;
   const State& fin = *goal.exact_final;
   const bool near = in_goal_region(req.start, goal) ||
                     (goal.shot_radius > 0 && (VecX(req.start.pos()) - VecX(fin.pos())).norm() <= goal.shot_radius);
-  if (!near) return kInf;
+  if (!near) return std::nullopt;
   ++st.online_bvps;
   ++st.shots;
-  PolySegment seg;
-  const BvpResult br = solver.solve(req.start, fin, seg);
-  if (!br.ok()) return kInf;
-  const double speed = speed_bound(seg) * (1 + 1e-6) + 1e-9;
-  return checker.segment_free(*req.map, seg, VecX::Zero(req.start.dim()), speed, st.collision_checks) ? br.cost : kInf;
+  RootShot shot;
+  shot.result = solver.solve(req.start, fin, shot.segment);
+  if (shot.result.ok()) {
+    const double speed = speed_bound(shot.segment) * (1 + 1e-6) + 1e-9;
+    shot.free = checker.segment_free(*req.map, shot.segment, VecX::Zero(req.start.dim()), speed, st.collision_checks);
+  }
+  return shot;
 }
 
 }  // namespace
@@ -314,6 +316,7 @@ PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
   };
 
   LatticeSpace::Payload root;
+  std::optional<RootShot> root_shot;
   if (start_rel.max_abs_diff(g.vertex(0)) <= 1e-12) {
     root.vertex = 0;  // a start at rest is vertex 0 of tile 0 exactly
   } else {
@@ -322,7 +325,8 @@ PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
     // A free shot from the start bounds the plan's cost: start edges to vertex copies whose
     // BVP lower bound plus heuristic cannot beat it are not solved (the search finds the same
     // optimal cost; in open space most of the connection's BVPs are saved).
-    const double known = opt_.start_shot_bound ? start_shot_cost(req, im.solver, checker, st) : kInf;
+    if (opt_.start_shot_bound) root_shot = start_shot(req, im.solver, checker, st);
+    const double known = root_shot && root_shot->free ? root_shot->result.cost : kInf;
     if (term.work_exhausted(st)) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
     const double cap = known * (1 + 1e-9) + 1e-12;
     const auto beats = [&](const State& to_rel) {
@@ -342,6 +346,7 @@ PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
   ao.epsilon = opt_.epsilon;
   ao.lazy = opt_.lazy;
   ao.record_visited = opt_.record_visited;
+  if (root_shot) ao.root_shot = &*root_shot;
   return im.core.run(sp, root, req, ao, heuristic, im.solver, checker, term, res);
 }
 

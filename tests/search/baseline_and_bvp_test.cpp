@@ -277,8 +277,13 @@ TEST(LatticePlannerBvp, StartShotBoundKeepsOptimalCostsWithFewerBvps) {
     ASSERT_EQ(res[0].status, res[1].status) << "trial " << trial;
     if (!res[0].solved()) continue;
     EXPECT_NEAR(res[1].cost, res[0].cost, 1e-9 * res[0].cost) << "trial " << trial;
-    // One more BVP at most: the start shot, solved again by the search.
-    EXPECT_LE(res[1].stats.online_bvps, res[0].stats.online_bvps + 1) << "trial " << trial;
+    // Never more BVPs: the search reuses the start shot instead of solving and checking it again.
+    EXPECT_LE(res[1].stats.online_bvps, res[0].stats.online_bvps) << "trial " << trial;
+    // (Checks alone may rise: a pruned start edge no longer caps a vertex's cost, so a lattice
+    // edge into it is checked; the work in all, BVPs included, does not.)
+    const WorkModel wm;
+    EXPECT_LE(work_units(res[1].stats, wm), work_units(res[0].stats, wm)) << "trial " << trial;
+    EXPECT_EQ(res[1].stats.shots, res[0].stats.shots) << "trial " << trial;
     const bool shot_ends_plan = res[1].trajectory.size() == 1;
     (shot_ends_plan ? free_shot : blocked_shot) += 1;
     if (shot_ends_plan) {

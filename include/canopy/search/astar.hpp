@@ -37,10 +37,19 @@
 
 namespace canopy {
 
+/// The root's shot to the goal's exact final state, solved and collision-checked (and charged)
+/// by the caller before the search: the core uses it instead of solving it again.
+struct RootShot {
+  BvpResult result;
+  PolySegment segment;
+  bool free = false;  ///< result.ok() and the segment is collision-free
+};
+
 struct AStarOptions {
   double epsilon = 1.0;         ///< f = g + epsilon * h
   bool lazy = false;            ///< check an edge when its end state is popped
   bool record_visited = false;  ///< keep the positions of expanded states
+  const RootShot* root_shot = nullptr;  ///< see RootShot; null: the core tries the root's shot itself
 };
 
 template <class Space>
@@ -162,10 +171,18 @@ class AStarCore {
       if (std::isfinite(best_goal_) && bound_->at_least(s, fin, (best_goal_ - g) * (1 + 1e-9) + 1e-12))
         return offer_soft();
       ++shots_tried_;
-      ++st.shots;
-      ++st.online_bvps;
+      // The root's shot may come solved and checked (opt.root_shot): the same outcome, not charged twice.
+      const RootShot* known = ni == 0 ? opt.root_shot : nullptr;
       PolySegment seg;
-      const BvpResult br = solver.solve(s, fin, seg);
+      BvpResult br;
+      if (known) {
+        br = known->result;
+        seg = known->segment;
+      } else {
+        ++st.shots;
+        ++st.online_bvps;
+        br = solver.solve(s, fin, seg);
+      }
       if (term.work_exhausted(st)) return false;
       if (!br.ok()) return offer_soft();
       missing = br.cost;
@@ -176,7 +193,7 @@ class AStarCore {
       const VecX zero = VecX::Zero(s.dim());
       bool blocked = false;
       auto check = [&] {
-        const bool free = checker.segment_free(map, shots_.back(), zero, speed, st.collision_checks);
+        const bool free = known ? known->free : checker.segment_free(map, shots_.back(), zero, speed, st.collision_checks);
         blocked = !free;
         return free;
       };
