@@ -61,6 +61,8 @@ void MissionConfig::validate(int dim) const {
   positive(goal_tolerance, "goal_tolerance");
   if (!(cruise_fraction > 0 && cruise_fraction <= 1)) throw InvalidArgument("mission: cruise_fraction must be in (0, 1]");
   if (!(shot_radius >= 0) || !std::isfinite(shot_radius)) throw InvalidArgument("mission: shot_radius must be >= 0");
+  for (double o : target_offsets)
+    if (!(o > 0) || !std::isfinite(o)) throw InvalidArgument("mission: target_offsets must be positive");
   if (!(unfinished_penalty >= 0) || !std::isfinite(unfinished_penalty))
     throw InvalidArgument("mission: unfinished_penalty must be >= 0");
   if (!(stop_speed > 0) || !std::isfinite(stop_speed)) throw InvalidArgument("mission: stop_speed must be positive");
@@ -142,6 +144,42 @@ double pass_speed(const OccupancyGrid& safe, const VecX& p, const VecX& u, doubl
     (ok(mid) ? lo : hi) = mid;
   }
   return lo;
+}
+
+/// The target moved sideways (across unit direction `u`) by +-each offset within `tolerance`,
+/// nearest first; in 3D along two axes across u.
+std::vector<State> target_alternatives(const State& target, const VecX& u, const std::vector<double>& offsets,
+                                       double tolerance) {
+  std::vector<State> out;
+  const int dim = static_cast<int>(u.size());
+  if (offsets.empty() || !(u.norm() > 0)) return out;
+  std::vector<VecX> side;
+  if (dim == 2) {
+    VecX n(2);
+    n << -u[1], u[0];
+    side.push_back(n);
+  } else {
+    VecX n1(3);
+    n1 << -u[1], u[0], 0;  // horizontal, across u
+    if (n1.norm() < 0.1) n1 << 1, 0, 0;
+    n1.normalize();
+    VecX n2(3);  // u x n1
+    n2 << u[1] * n1[2] - u[2] * n1[1], u[2] * n1[0] - u[0] * n1[2], u[0] * n1[1] - u[1] * n1[0];
+    side.push_back(n1);
+    side.push_back(n2.normalized());
+  }
+  std::vector<double> sorted = offsets;
+  std::sort(sorted.begin(), sorted.end());
+  for (double o : sorted) {
+    if (o > tolerance) break;
+    for (const VecX& n : side)
+      for (double sgn : {1.0, -1.0}) {
+        State s = target;
+        for (int i = 0; i < dim; ++i) s(0, i) += sgn * o * n[i];
+        out.push_back(s);
+      }
+  }
+  return out;
 }
 
 }  // namespace
@@ -277,6 +315,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
       for (int i = 0; i < dim_; ++i) target(1, i) = speed * u[i];
       rec.target_velocity = target.vel();
       req.goal.exact_final = target;
+      req.goal.final_alternatives = target_alternatives(target, u, cfg_.target_offsets, req.goal.tolerance);
       req.goal.shot_radius = cfg_.shot_radius;
       req.goal.unfinished_cost = cfg_.unfinished_penalty * planner_.rho();
     }

@@ -210,6 +210,15 @@ std::optional<std::pair<PlanStatus, std::string>> check_request(const PlanReques
     ++checks;
     if (map.blocked(VecX(f.pos()))) return R{PlanStatus::invalid_goal, "the exact final state is in collision"};
   }
+  if (!g.final_alternatives.empty() && !g.exact_final)
+    return R{PlanStatus::invalid_goal, "final alternatives need an exact final state"};
+  for (const State& f : g.final_alternatives) {
+    if (f.dim() != dyn.dim || f.order() != dyn.order)
+      return R{PlanStatus::invalid_goal, "a final alternative has the wrong dimension or order"};
+    if (const std::string why = dyn.why_not(f); !why.empty()) return R{PlanStatus::invalid_goal, "final alternative: " + why};
+    if (!((VecX(f.pos()) - g.position).norm() <= g.tolerance))
+      return R{PlanStatus::invalid_goal, "a final alternative lies outside the goal ball"};
+  }
   if (!(g.shot_radius >= 0) || !std::isfinite(g.shot_radius))
     return R{PlanStatus::invalid_goal, fmt::format("the shot radius must be finite and >= 0, got {}", g.shot_radius)};
   if (g.unfinished_cost) {

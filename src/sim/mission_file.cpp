@@ -92,7 +92,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
                {"planner", "lattices", "vertices", "replan_period", "budget_ms", "timing", "ms_per_check", "checks_per_bvp", "checks_per_generated", "checks_per_bound",
                 "robot_radius", "window_size", "local_goal_margin", "local_goal_tolerance", "goal_tolerance", "global",
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
-                "input_sampling", "lazy", "description", "objective", "cruise_fraction", "shot_radius",
+                "input_sampling", "lazy", "description", "objective", "cruise_fraction", "target_offsets", "shot_radius",
                 "unfinished_penalty", "stop_at_goal", "stop_speed", "progress_window", "progress_min",
                 "braking_target", "obstacle_heuristic", "epsilon", "cost_to_go"});
   MissionConfig& mc = m.sim.mission;
@@ -140,6 +140,15 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
       mc.objective = parse_local_objective(r.text(n, "objective"));
     } catch (const InvalidArgument&) {
       throw FormatError(source, "objective", "expected ball or target");
+    }
+  }
+  if (auto n = root["target_offsets"]) {
+    if (!n.IsSequence()) throw FormatError(source, "target_offsets", "expected a list of offsets [m]");
+    mc.target_offsets.clear();
+    for (std::size_t i = 0; i < n.size(); ++i) {
+      const double o = r.number(n[i], "target_offsets", 0);
+      if (!(o > 0)) throw FormatError(source, "target_offsets", "every offset must be positive");
+      mc.target_offsets.push_back(o);
     }
   }
   if (auto n = root["cruise_fraction"]) {

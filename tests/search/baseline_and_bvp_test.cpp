@@ -300,6 +300,73 @@ TEST(LatticePlannerBvp, StartShotBoundKeepsOptimalCostsWithFewerBvps) {
   EXPECT_GE(saved_much, 5);
 }
 
+TEST(FinalAlternatives, TriedOnlyWhereTheShotToTheTargetIsBlocked) {
+  // A post on the straight line to a cruise target: the shot to it is blocked, the one to the
+  // target moved 0.8 m sideways is free. Both planners (one A* core) end there; with the
+  // target free the alternatives change nothing.
+  const SmallLattice& lat = test_lattice();
+  const auto graph = lat.graph(lat.default_member());
+  InputSamplingOptions io = baseline_options(graph->dynamics().limits, graph->params().rho);
+  for (bool blocked : {true, false}) {
+    OccupancyGrid raw = free_map(12);
+    if (blocked)
+      for (double x = 2.95; x <= 3.06; x += 0.05)
+        for (double y = -0.05; y <= 0.06; y += 0.05) raw.set(raw.cell_of(v2(x, y)), Cell::occupied);
+    const OccupancyGrid map = planning_map(raw, 0.2);
+    PlanRequest r;
+    r.map = &map;
+    r.start = State::from(v2(0, 0), v2(2, 0), v2(0, 0));
+    r.goal.position = v2(6, 0);
+    r.goal.tolerance = 1.0;
+    r.goal.exact_final = State::from(v2(6, 0), v2(2, 0), v2(0, 0));
+    r.goal.shot_radius = 10;
+    PlanRequest alt = r;
+    for (double o : {0.8, -0.8}) alt.goal.final_alternatives.push_back(State::from(v2(6, o), v2(2, 0), v2(0, 0)));
+    LatticePlanner lattice(graph);
+    InputSamplingPlanner baseline(io);
+    for (Planner* p : std::vector<Planner*>{&lattice, &baseline}) {
+      const PlanResult a = p->plan(alt), b = p->plan(r);
+      ASSERT_TRUE(a.solved()) << p->name() << ": " << a.message;
+      const VerifyReport rep = check(a, raw, 0.2, *p, alt);
+      EXPECT_TRUE(rep.ok) << p->name() << " blocked " << blocked << ": " << rep.summary();
+      const State end = a.trajectory.state_at(a.trajectory.duration(), 3);
+      if (blocked) {
+        // The first shot from the start reaches an alternative (or the plan is cheaper still).
+        EXPECT_LE(a.cost, b.solved() ? b.cost : kInf) << p->name();
+        EXPECT_LT(std::min(end.max_abs_diff(alt.goal.final_alternatives[0]), end.max_abs_diff(alt.goal.final_alternatives[1])),
+                  1e-6)
+            << p->name();
+        EXPECT_GT(a.stats.shots, 1u);
+      } else {
+        EXPECT_EQ(a.cost, b.cost) << p->name();
+        EXPECT_EQ(a.stats.shots, b.stats.shots) << p->name();
+        EXPECT_LT(end.max_abs_diff(*r.goal.exact_final), 1e-6) << p->name();
+      }
+    }
+  }
+}
+
+TEST(FinalAlternatives, BadAlternativesAreRejected) {
+  const SmallLattice& lat = test_lattice();
+  LatticePlanner planner(lat.graph(lat.default_member()));
+  const OccupancyGrid map = planning_map(free_map(12), 0.2);
+  PlanRequest r;
+  r.map = &map;
+  r.start = State::at_rest(v2(0, 0), 3);
+  r.goal.position = v2(4, 0);
+  r.goal.tolerance = 1.0;
+  r.goal.final_alternatives.push_back(State::at_rest(v2(4, 0.5), 3));
+  EXPECT_EQ(planner.plan(r).status, PlanStatus::invalid_goal);  // no exact final state
+  r.goal.exact_final = State::at_rest(v2(4, 0), 3);
+  EXPECT_TRUE(planner.plan(r).solved());
+  r.goal.final_alternatives[0] = State::at_rest(v2(4, 1.5), 3);  // outside the goal ball
+  EXPECT_EQ(planner.plan(r).status, PlanStatus::invalid_goal);
+  r.goal.final_alternatives[0] = State::from(v2(4, 0.5), v2(9, 0), v2(0, 0));  // beyond vmax
+  EXPECT_EQ(planner.plan(r).status, PlanStatus::invalid_goal);
+  r.goal.final_alternatives[0] = State::at_rest(v2(4, 0.5), 2);  // wrong order
+  EXPECT_EQ(planner.plan(r).status, PlanStatus::invalid_goal);
+}
+
 TEST(LatticePlannerBvp, HeuristicNeverExceedsBvpCosts) {
   // The cost of any primitive from x into the goal ball is at least the heuristic.
   const SmallLattice& lat = test_lattice();

@@ -26,6 +26,7 @@ sensor: {range: 8}
 adaptive: {window: 4, easy_margin: 0.2}
 lazy: true
 cost_to_go: true
+target_offsets: [0.25, 0.5]
 )",
                                            "m.yaml", "/base");
   EXPECT_EQ(m.planner.kind, PlannerKind::lattice);
@@ -43,6 +44,8 @@ cost_to_go: true
   EXPECT_EQ(m.planner.adaptive.window, 4);
   EXPECT_EQ(m.planner.check, CheckMode::lazy);
   EXPECT_TRUE(m.planner.cost_to_go);
+  EXPECT_EQ(m.sim.mission.target_offsets, (std::vector<double>{0.25, 0.5}));
+  EXPECT_TRUE(d.sim.mission.target_offsets.empty());
 }
 
 void expect_rejected(const std::string& yaml, const std::string& field) {
@@ -69,6 +72,8 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("lattices: []\n", "lattices");
   expect_rejected("cost_to_go: sometimes\n", "cost_to_go");
   expect_rejected("global: {clearance: -1}\n", "global.clearance");
+  expect_rejected("target_offsets: 0.3\n", "target_offsets");
+  expect_rejected("target_offsets: [0.3, 0]\n", "target_offsets");
   expect_rejected("[1, 2\n", "");
   EXPECT_THROW(read_mission_file("/nonexistent/mission.yaml"), FormatError);
 }

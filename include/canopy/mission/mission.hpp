@@ -64,6 +64,11 @@ struct MissionConfig {
   /// exactly at vmax can only be reached by a primitive that never exceeds it on the way, so the
   /// BVP from a slower state degenerates (the longest duration, a backward dip).
   double cruise_fraction = 0.98;
+  /// Target objective: further final states at these sideways offsets [m] (each +-, across the
+  /// target's direction; in 3D along two axes), same velocity, tried by any state whose shot to
+  /// the target is blocked (GoalRegion::final_alternatives). Offsets beyond the goal tolerance
+  /// are skipped. Empty: the target alone.
+  std::vector<double> target_offsets;
   /// Target objective: cap the cruise speed at the local goal so that braking from it along the
   /// path stays clear of the known obstacles in the window.
   bool braking_target = true;

@@ -167,41 +167,51 @@ class AStarCore {
       const bool near =
           in_region || (goal.shot_radius > 0 && (VecX(s.pos()) - VecX(fin.pos())).norm() <= goal.shot_radius);
       if (!near || shots_tried_ >= goal.max_shots || g + missing >= best_goal_) return offer_soft();
-      ++st.bound_tests;
-      if (std::isfinite(best_goal_) && bound_->at_least(s, fin, (best_goal_ - g) * (1 + 1e-9) + 1e-12))
-        return offer_soft();
-      ++shots_tried_;
-      // The root's shot may come solved and checked (opt.root_shot): the same outcome, not charged twice.
-      const RootShot* known = ni == 0 ? opt.root_shot : nullptr;
-      PolySegment seg;
-      BvpResult br;
-      if (known) {
-        br = known->result;
-        seg = known->segment;
-      } else {
-        ++st.shots;
-        ++st.online_bvps;
-        br = solver.solve(s, fin, seg);
-      }
-      if (term.work_exhausted(st)) return false;
-      if (!br.ok()) return offer_soft();
-      missing = br.cost;
-      if (g + br.cost >= best_goal_) return offer_soft();
-      const std::uint32_t id = kShotBit | static_cast<std::uint32_t>(shots_.size());
-      const double speed = speed_bound(seg) * (1 + 1e-6) + 1e-9;
-      shots_.push_back(seg);
-      const VecX zero = VecX::Zero(s.dim());
-      bool blocked = false;
-      auto check = [&] {
-        const bool free = known ? known->free : checker.segment_free(map, shots_.back(), zero, speed, st.collision_checks);
-        blocked = !free;
-        return free;
-      };
-      if (!offer_from(ni, goal_key, nodes_[ni].payload, id, br.cost, check, true, false)) return false;
-      if (!blocked) {
+      // One shot to `target`: -1 the budget ran out, 0 no free shot that beats the best goal, 1 a
+      // free one (offered to the terminal). The root's shot to the exact final state may come
+      // solved and checked (opt.root_shot): the same outcome, not charged twice.
+      auto try_shot = [&](const State& target, bool primary) -> int {
+        if (!primary && g + solver.lower_bound(s, target) >= best_goal_) return 0;
+        ++st.bound_tests;
+        if (std::isfinite(best_goal_) && bound_->at_least(s, target, (best_goal_ - g) * (1 + 1e-9) + 1e-12)) return 0;
+        ++shots_tried_;
+        const RootShot* known = primary && ni == 0 ? opt.root_shot : nullptr;
+        PolySegment seg;
+        BvpResult br;
+        if (known) {
+          br = known->result;
+          seg = known->segment;
+        } else {
+          ++st.shots;
+          ++st.online_bvps;
+          br = solver.solve(s, target, seg);
+        }
+        if (term.work_exhausted(st)) return -1;
+        if (!br.ok()) return 0;
+        if (primary) missing = br.cost;
+        if (g + br.cost >= best_goal_) return 0;
+        const std::uint32_t id = kShotBit | static_cast<std::uint32_t>(shots_.size());
+        const double speed = speed_bound(seg) * (1 + 1e-6) + 1e-9;
+        shots_.push_back(seg);
+        const VecX zero = VecX::Zero(s.dim());
+        bool blocked = false;
+        auto check = [&] {
+          const bool free =
+              known ? known->free : checker.segment_free(map, shots_.back(), zero, speed, st.collision_checks);
+          blocked = !free;
+          return free;
+        };
+        if (!offer_from(ni, goal_key, nodes_[ni].payload, id, br.cost, check, true, false)) return -1;
+        if (blocked) return 0;
         best_goal_ = std::min(best_goal_, g + br.cost);
-        return true;
-      }
+        return 1;
+      };
+      int r = try_shot(fin, true);
+      // The alternatives only where the exact final state cannot be reached by a free shot.
+      for (std::size_t k = 0; r == 0 && k < goal.final_alternatives.size() && shots_tried_ < goal.max_shots; ++k)
+        r = try_shot(goal.final_alternatives[k], false);
+      if (r < 0) return false;
+      if (r > 0) return true;
       return offer_soft();
     };
 

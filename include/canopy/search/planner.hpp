@@ -47,6 +47,10 @@ struct GoalRegion {
   std::optional<double> velocity_tolerance;
   VecX velocity;  ///< target velocity for velocity_tolerance (zero when empty)
   std::optional<State> exact_final;
+  /// Further final states, tried in order by a state whose shot to exact_final is blocked or
+  /// infeasible (each one a shot of the same budget). Each must lie in the goal ball (so the
+  /// heuristic stays a lower bound) and needs exact_final.
+  std::vector<State> final_alternatives;
   double shot_radius = 0;                 ///< [m]; 0: shots only from the goal region
   std::uint32_t max_shots = 64;           ///< per query
   std::optional<double> unfinished_cost;  ///< [cost units]; unset: the final segment is required
