@@ -462,6 +462,25 @@ TEST(ForestWorlds, ReadsGeneratorConfigsOfForestsOnly) {
   EXPECT_EQ(default_forest_3d().upper, c3.upper);
 }
 
+// data/worlds/forest_corridor.yaml is the built-in corridor world: the same trees at any seed.
+TEST(ForestWorlds, CorridorConfigGeneratesTheBuiltInForests) {
+  ForestConfig file = read_forest_world(CANOPY_SOURCE_DIR "/data/worlds/forest_corridor.yaml");
+  ForestConfig built = corridor_forest();
+  for (std::uint64_t seed : {1u, 6u, 117u}) {
+    file.seed = built.seed = seed;
+    const World a = generate_forest(file), b = generate_forest(built);
+    ASSERT_EQ(a.trees.size(), b.trees.size()) << seed;
+    ASSERT_GT(a.trees.size(), 20u);
+    for (std::size_t i = 0; i < a.trees.size(); ++i) {
+      EXPECT_EQ(a.trees[i].x, b.trees[i].x) << seed << " tree " << i;
+      EXPECT_EQ(a.trees[i].y, b.trees[i].y) << seed << " tree " << i;
+      EXPECT_EQ(a.trees[i].radius, b.trees[i].radius) << seed << " tree " << i;
+    }
+    EXPECT_EQ(*a.start, *b.start);
+    EXPECT_EQ(*a.goal, *b.goal);
+  }
+}
+
 // In 3D the baseline is named by its 3 x 3 x 3 input grid, the mission is the default 3D one,
 // and 2D names or lattices are rejected before anything is built.
 TEST(ForestMissionSuite, ThreeDimensionalComparison) {
