@@ -149,8 +149,12 @@ PlannerSwitch to_switch(const AdaptiveDecision& d) {
 }  // namespace
 
 void AdaptivePlanner::on_flight_event(FlightEvent e) {
-  if (e != FlightEvent::no_progress) return;
-  last_ = controller_.no_progress();
+  if (e == FlightEvent::no_progress) {
+    last_ = controller_.no_progress();
+  } else if (e == FlightEvent::progress) {
+    const AdaptiveDecision d = controller_.progress();
+    if (d.changed()) last_ = d;
+  }
 }
 
 PlannerTelemetry AdaptivePlanner::telemetry() const {

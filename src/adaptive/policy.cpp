@@ -42,6 +42,7 @@ OutcomeClass classify(const PlanOutcome& o, double easy_margin) {
 void AdaptiveParams::validate() const {
   if (window < 1 || overrun_count < 1 || failure_count < 1 || easy_block < 0 || memory < 1 || speedup_streak < 1)
     throw InvalidArgument("adaptive parameters: window, counts, memory and speedup_streak must be >= 1");
+  if (speedup_progress < 0) throw InvalidArgument("adaptive parameters: speedup_progress must be >= 0");
   if (overrun_count > window || failure_count > window)
     throw InvalidArgument("adaptive parameters: overrun_count and failure_count must be <= window");
   if (!(easy_margin > 0 && easy_margin < 1)) throw InvalidArgument("adaptive parameters: easy_margin must be in (0, 1)");
@@ -72,6 +73,7 @@ void AdaptiveController::reset(int family, int level) {
   window_.clear();
   easy_streak_ = 0;
   speedup_needed_ = params_.speedup_streak;
+  progress_count_ = -1;
   last_speedup_ = last_slowdown_ = -1;
 }
 
@@ -84,7 +86,10 @@ void AdaptiveController::move(AdaptiveDecision& d, int family, int level, Adapti
   d.reason = std::move(reason);
   d.to_family = family;
   d.to_level = level;
-  if (family != family_) easy_streak_ = 0;
+  if (family != family_) {
+    easy_streak_ = 0;
+    progress_count_ = -1;  // a no-progress slow-down sets it again after the move
+  }
   // Back-off of the speed-up: slowing down again soon after a speed-up doubles the easy streak
   // the next speed-up needs (the clutter is still there); a speed-up that holds resets it.
   if (family > family_) {
@@ -116,15 +121,33 @@ AdaptiveDecision AdaptiveController::no_progress() {
   d.from_family = d.to_family = family_;
   d.from_level = d.to_level = level_;
   const int f = family_, L = level_;
-  if (f + 1 < num_families())
+  if (f + 1 < num_families()) {
     move(d, f + 1, levels_[f + 1] / 2, AdaptiveTrigger::no_progress,
          fmt::format("no progress along the global path -> slower family (vmax {:g} m/s, budget x{:g})", vmax_[f + 1],
                      vmax_.front() / vmax_[f + 1]));
+    progress_count_ = 0;
+  }
   else if (L + 1 < levels_[f])
     move(d, f, L + 1, AdaptiveTrigger::no_progress, "no progress along the global path -> lower dispersion");
   else
     move(d, f, L, AdaptiveTrigger::blocked, "no progress along the global path, at the slowest and densest member");
   easy_streak_ = 0;
+  return d;
+}
+
+AdaptiveDecision AdaptiveController::progress() {
+  AdaptiveDecision d;
+  d.plan_index = plans_;
+  d.from_family = d.to_family = family_;
+  d.from_level = d.to_level = level_;
+  if (params_.speedup_progress <= 0 || progress_count_ < 0 || family_ == 0) return d;
+  // Backed off like the easy streak: slowing down again soon after a speed-up doubles both.
+  const int needed = params_.speedup_progress * std::max(1, speedup_needed_ / params_.speedup_streak);
+  if (++progress_count_ < needed) return d;
+  move(d, family_ - 1, levels_[family_ - 1] / 2, AdaptiveTrigger::speed_up,
+       fmt::format("{} progress events since slowing down for no progress -> faster family (vmax {:g} m/s)",
+                   progress_count_, vmax_[family_ - 1]));
+  progress_count_ = -1;
   return d;
 }
 

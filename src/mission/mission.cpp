@@ -234,6 +234,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   // Progress along the global path (FlightEvent::no_progress).
   if (std::isfinite(rec.global_length)) {
     if (!std::isfinite(progress_ref_length_) || rec.global_length < progress_ref_length_ - cfg_.progress_min) {
+      if (std::isfinite(progress_ref_length_)) planner_.on_flight_event(FlightEvent::progress);
       progress_ref_length_ = rec.global_length;
       progress_ref_time_ = now_;
     } else if (now_ - progress_ref_time_ >= cfg_.progress_window * scale - 1e-9) {

@@ -21,7 +21,13 @@ const char* to_string(PlanStatus s) {
   return "unknown";
 }
 
-const char* to_string(FlightEvent e) { return e == FlightEvent::no_progress ? "no_progress" : "?"; }
+const char* to_string(FlightEvent e) {
+  switch (e) {
+    case FlightEvent::no_progress: return "no_progress";
+    case FlightEvent::progress: return "progress";
+  }
+  return "?";
+}
 
 const char* to_string(HeuristicKind k) { return k == HeuristicKind::distance ? "distance" : "min_time"; }
 

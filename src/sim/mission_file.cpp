@@ -203,7 +203,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   if (auto n = root["progress_distance"]) m.sim.progress_distance = r.number(n, "progress_distance", 0);
   if (auto a = root["adaptive"]) {
     r.check_keys(a, "adaptive",
-                 {"window", "overrun_count", "failure_count", "easy_margin", "easy_block", "memory", "speedup_streak"});
+                 {"window", "overrun_count", "failure_count", "easy_margin", "easy_block", "memory", "speedup_streak", "speedup_progress"});
     AdaptiveParams& p = ps.adaptive;
     if (auto n = a["window"]) p.window = r.integer(n, "adaptive.window", 1);
     if (auto n = a["overrun_count"]) p.overrun_count = r.integer(n, "adaptive.overrun_count", 1);
@@ -212,6 +212,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
     if (auto n = a["easy_block"]) p.easy_block = r.integer(n, "adaptive.easy_block", 0);
     if (auto n = a["memory"]) p.memory = r.integer(n, "adaptive.memory", 1);
     if (auto n = a["speedup_streak"]) p.speedup_streak = r.integer(n, "adaptive.speedup_streak", 1);
+    if (auto n = a["speedup_progress"]) p.speedup_progress = r.integer(n, "adaptive.speedup_progress", 0);
     try {
       p.validate();
     } catch (const InvalidArgument& e) {

@@ -213,6 +213,47 @@ TEST(AdaptiveController, SpeedUpBacksOffWhenTheClutterIsStillThere) {
   EXPECT_EQ(c.speedup_needed(), 10);
 }
 
+TEST(AdaptiveController, ProgressAfterANoProgressSlowDownSpeedsUp) {
+  AdaptiveParams p;
+  p.speedup_progress = 3;
+  AdaptiveController c({3, 3}, {5.0, 2.5}, p);
+  c.reset(0, 1);
+  // Progress without a no-progress slow-down changes nothing, even in the slower family.
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(c.progress().changed());
+  c.reset(1, 1);
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(c.progress().changed());
+  c.reset(0, 1);
+  ASSERT_EQ(c.no_progress().trigger, AdaptiveTrigger::no_progress);
+  ASSERT_EQ(c.family(), 1);
+  EXPECT_FALSE(c.progress().changed());
+  EXPECT_FALSE(c.progress().changed());
+  const AdaptiveDecision d = c.progress();
+  EXPECT_EQ(d.trigger, AdaptiveTrigger::speed_up);
+  EXPECT_EQ(c.family(), 0);
+  EXPECT_NE(d.reason.find("3 progress events"), std::string::npos) << d.reason;
+  // Slowing down again right after: the progress needed doubles with the easy streak.
+  c.no_progress();
+  ASSERT_EQ(c.speedup_needed(), 20);
+  for (int i = 0; i < 5; ++i) EXPECT_FALSE(c.progress().changed()) << i;
+  EXPECT_EQ(c.progress().trigger, AdaptiveTrigger::speed_up);
+  // A slow-down for another reason (budget, failures) is not undone by progress.
+  c.reset(0, 0);
+  c.update(failure());
+  c.update(failure());
+  c.update(overrun());
+  c.update(overrun());
+  ASSERT_EQ(c.family(), 1);
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(c.progress().changed());
+  // Off by default.
+  AdaptiveController off({3, 3}, {5.0, 2.5});
+  off.reset(0, 1);
+  off.no_progress();
+  for (int i = 0; i < 10; ++i) EXPECT_FALSE(off.progress().changed());
+  AdaptiveParams bad;
+  bad.speedup_progress = -1;
+  EXPECT_THROW(bad.validate(), InvalidArgument);
+}
+
 TEST(AdaptiveController, OldEvidenceIsForgotten) {
   // An overrun at level 1 long ago must not combine with a failure at level 0 now.
   AdaptiveController c({3, 3}, {5.0, 3.0});

@@ -1,3 +1,4 @@
+#include <algorithm>
 // The replanning loop with scripted planners: the work model turns a query's work into planning
 // time; a plan over its budget or past the period is a timeout and is not used; a search that
 // ran out of budget is a timeout too; without a plan the robot follows the braking trajectory
@@ -200,6 +201,13 @@ TEST(ReplanLoop, TargetPlansArriveAndRestAtTheGoal) {
   EXPECT_LT(VecX(end.vel()).norm(), 1e-6);
   // Straight: the flight never leaves the line y = 10.
   for (double t = 0; t < flown.duration(); t += 0.05) EXPECT_NEAR(flown.eval(0, t)[1], 10.0, 1e-6);
+  // One progress event per metre (progress_min) the 12 m global path shrinks; no progress only
+  // once the robot rests at the goal (the loop keeps replanning there).
+  const auto first_stall = std::find(planner.events.begin(), planner.events.end(), FlightEvent::no_progress);
+  const auto progressed = std::count(planner.events.begin(), first_stall, FlightEvent::progress);
+  EXPECT_GE(progressed, 9);
+  EXPECT_LE(progressed, 12);
+  EXPECT_EQ(std::count(first_stall, planner.events.end(), FlightEvent::progress), 0);
 }
 
 TEST(ReplanLoop, GlobalClearanceAvoidsNarrowGapsWhileAnotherRouteExists) {
@@ -259,7 +267,7 @@ TEST(ReplanLoop, HoldingStillSendsNoProgress) {
   // One event per 2 s window without 1 m of progress: at 2, 4, ..., 10 s.
   EXPECT_EQ(flagged, 5);
   EXPECT_EQ(planner.events.size(), 5u);
-  for (const auto e : planner.events) EXPECT_EQ(e, FlightEvent::no_progress);
+  for (const auto e : planner.events) EXPECT_EQ(e, FlightEvent::no_progress);  // and never progress
 }
 
 }  // namespace

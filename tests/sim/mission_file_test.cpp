@@ -23,7 +23,7 @@ robot_radius: 0.3
 window_size: [16, 12]
 global: {resolution: 0.5, algorithm: astar, clearance: 0.2}
 sensor: {range: 8}
-adaptive: {window: 4, easy_margin: 0.2}
+adaptive: {window: 4, easy_margin: 0.2, speedup_progress: 3}
 lazy: true
 cost_to_go: true
 target_offsets: [0.25, 0.5]
@@ -42,6 +42,8 @@ target_offsets: [0.25, 0.5]
   EXPECT_DOUBLE_EQ(d.sim.mission.global.clearance, 0.0);
   EXPECT_DOUBLE_EQ(m.sim.sensor.range, 8.0);
   EXPECT_EQ(m.planner.adaptive.window, 4);
+  EXPECT_EQ(m.planner.adaptive.speedup_progress, 3);
+  EXPECT_EQ(d.planner.adaptive.speedup_progress, 0);
   EXPECT_EQ(m.planner.check, CheckMode::lazy);
   EXPECT_TRUE(m.planner.cost_to_go);
   EXPECT_EQ(m.sim.mission.target_offsets, (std::vector<double>{0.25, 0.5}));
@@ -73,6 +75,7 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("cost_to_go: sometimes\n", "cost_to_go");
   expect_rejected("global: {clearance: -1}\n", "global.clearance");
   expect_rejected("target_offsets: 0.3\n", "target_offsets");
+  expect_rejected("adaptive: {speedup_progress: -2}\n", "adaptive.speedup_progress");
   expect_rejected("target_offsets: [0.3, 0]\n", "target_offsets");
   expect_rejected("[1, 2\n", "");
   EXPECT_THROW(read_mission_file("/nonexistent/mission.yaml"), FormatError);

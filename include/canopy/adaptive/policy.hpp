@@ -65,6 +65,10 @@ struct AdaptiveParams {
   int easy_block = 12;       ///< plans after trigger 1 at level L during which trigger 3 may not re-enter L
   int memory = 12;           ///< plans a trigger-1/2 firing is remembered for the slower-family rule
   int speedup_streak = 10;   ///< consecutive easy plans in a slower family before going back up
+  /// After a slow-down for no progress: this many progress events in the slower family (each
+  /// progress_min of the loop, 1 m by default) move back up one family, backed off like the
+  /// easy streak. 0: only the easy streak does.
+  int speedup_progress = 0;
   /// Throws InvalidArgument for non-positive counts or a margin outside (0, 1).
   void validate() const;
 };
@@ -102,6 +106,8 @@ class AdaptiveController {
   /// event): move to the next slower family (its middle member), or one member denser when
   /// there is none; trigger `no_progress`.
   AdaptiveDecision no_progress();
+  /// The robot progressed (FlightEvent::progress): may move back up after a no-progress slow-down.
+  AdaptiveDecision progress();
 
   /// Budget multiplier of the current family: vmax(0) / vmax(family).
   double budget_scale() const { return vmax_.front() / vmax_[family_]; }
@@ -121,6 +127,7 @@ class AdaptiveController {
   std::vector<OutcomeClass> window_;  ///< outcomes since the last switch (last `window` kept)
   std::uint64_t plans_ = 0;
   int easy_streak_ = 0;  ///< consecutive easy plans in the current family
+  int progress_count_ = -1;  ///< progress events since a no-progress slow-down (-1: none pending)
   int speedup_needed_ = 10;  ///< easy streak the next speed-up needs (backs off, see move())
   std::int64_t last_speedup_ = -1, last_slowdown_ = -1;  ///< plan indices
   /// Plan index at which trigger 1 / 2 last fired per (family, level); -1 = never.

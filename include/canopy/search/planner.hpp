@@ -157,6 +157,9 @@ enum class FlightEvent : std::uint8_t {
   /// Plans are found but the robot does not get closer to the mission goal along the global
   /// path (it dithers in clutter): an adaptive planner treats it as a failed plan.
   no_progress,
+  /// The robot got closer to the mission goal along the global path (by the loop's
+  /// progress_min since the last such event).
+  progress,
 };
 const char* to_string(FlightEvent e);
 

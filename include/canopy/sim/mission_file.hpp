@@ -25,7 +25,8 @@
 ///   max_time: 120
 ///   stuck_time: 20
 ///   adaptive: {window: 3, overrun_count: 2, failure_count: 2, easy_margin: 0.3, easy_block: 12,
-///              memory: 12, speedup_streak: 10}
+///              memory: 12, speedup_streak: 10, speedup_progress: 0}
+///   target_offsets: []           # target objective: final alternatives sideways of the target [m]
 ///   input_sampling: {u_max: 2, levels: 1, dt: 1.0}   # the baseline (u_max capped at amax / dt)
 ///   lazy: true                   # lazy collision checking in the lattice planners (default: theirs)
 ///   epsilon: 1.0                 # weighted A* of every planner (lattice planners and the baseline)
