@@ -126,11 +126,11 @@ AdaptiveDecision AdaptiveController::no_progress() {
          fmt::format("no progress along the global path -> slower family (vmax {:g} m/s, budget x{:g})", vmax_[f + 1],
                      vmax_.front() / vmax_[f + 1]));
     progress_count_ = 0;
-  }
-  else if (L + 1 < levels_[f])
+  } else if (L + 1 < levels_[f]) {
     move(d, f, L + 1, AdaptiveTrigger::no_progress, "no progress along the global path -> lower dispersion");
-  else
+  } else {
     move(d, f, L, AdaptiveTrigger::blocked, "no progress along the global path, at the slowest and densest member");
+  }
   easy_streak_ = 0;
   return d;
 }

@@ -152,6 +152,11 @@ OccupancyGrid forbidden_map(const OccupancyGrid& raw, double robot_radius) {
   return raw;
 }
 
+bool shot_in_range(const State& s, const GoalRegion& goal, bool in_region) {
+  return in_region ||
+         (goal.shot_radius > 0 && (VecX(s.pos()) - VecX(goal.exact_final->pos())).norm() <= goal.shot_radius);
+}
+
 bool in_goal_region(const State& s, const GoalRegion& goal) {
   const int d = s.dim();
   double d2 = 0;

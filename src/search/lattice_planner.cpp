@@ -251,14 +251,11 @@ std::optional<RootShot> start_shot(const PlanRequest& req, const BvpSolver& solv
                                    PlanStats& st) {
   const GoalRegion& goal = req.goal;
   if (!goal.exact_final || goal.max_shots == 0) return std::nullopt;
-  const State& fin = *goal.exact_final;
-  const bool near = in_goal_region(req.start, goal) ||
-                    (goal.shot_radius > 0 && (VecX(req.start.pos()) - VecX(fin.pos())).norm() <= goal.shot_radius);
-  if (!near) return std::nullopt;
+  if (!shot_in_range(req.start, goal, in_goal_region(req.start, goal))) return std::nullopt;
   ++st.online_bvps;
   ++st.shots;
   RootShot shot;
-  shot.result = solver.solve(req.start, fin, shot.segment);
+  shot.result = solver.solve(req.start, *goal.exact_final, shot.segment);
   if (shot.result.ok()) {
     const double speed = speed_bound(shot.segment) * (1 + 1e-6) + 1e-9;
     shot.free = checker.segment_free(*req.map, shot.segment, VecX::Zero(req.start.dim()), speed, st.collision_checks);

@@ -145,11 +145,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   if (auto n = root["target_offsets"]) {
     if (!n.IsSequence()) throw FormatError(source, "target_offsets", "expected a list of offsets [m]");
     mc.target_offsets.clear();
-    for (std::size_t i = 0; i < n.size(); ++i) {
-      const double o = r.number(n[i], "target_offsets", 0);
-      if (!(o > 0)) throw FormatError(source, "target_offsets", "every offset must be positive");
-      mc.target_offsets.push_back(o);
-    }
+    for (std::size_t i = 0; i < n.size(); ++i) mc.target_offsets.push_back(r.number(n[i], "target_offsets", 0));
   }
   if (auto n = root["cruise_fraction"]) {
     mc.cruise_fraction = r.number(n, "cruise_fraction", 0);

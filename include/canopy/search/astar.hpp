@@ -164,9 +164,7 @@ class AStarCore {
         auto always = [] { return true; };
         return offer_from(ni, goal_key, nodes_[ni].payload, kStopEdge, c, always, true, false);
       };
-      const bool near =
-          in_region || (goal.shot_radius > 0 && (VecX(s.pos()) - VecX(fin.pos())).norm() <= goal.shot_radius);
-      if (!near || shots_tried_ >= goal.max_shots || g + missing >= best_goal_) return offer_soft();
+      if (!shot_in_range(s, goal, in_region) || shots_tried_ >= goal.max_shots || g + missing >= best_goal_) return offer_soft();
       // One shot to `target`: -1 the budget ran out, 0 no free shot that beats the best goal, 1 a
       // free one (offered to the terminal). The root's shot to the exact final state may come
       // solved and checked (opt.root_shot): the same outcome, not charged twice.

@@ -66,6 +66,11 @@ OccupancyGrid forbidden_map(const OccupancyGrid& raw, double robot_radius);
 /// Euclidean |p - goal| <= tolerance and, when set, |v_i - goal v_i| <= velocity_tolerance.
 bool in_goal_region(const State& s, const GoalRegion& goal);
 
+/// Whether the search tries a shot from `s` to goal.exact_final (which must be set): `s` is in
+/// the goal region (`in_region`, from in_goal_region) or within goal.shot_radius of the final
+/// state's position.
+bool shot_in_range(const State& s, const GoalRegion& goal, bool in_region);
+
 /// Checks a request against the dynamics of a planner (map present, dimensions, finite
 /// values, start within limits and inside free map space, goal inside the map and free,
 /// positive tolerance). Counts the point queries in `checks`. Returns the failing status with
