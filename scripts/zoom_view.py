@@ -1,10 +1,11 @@
 #!/usr/bin/python3
 """A close-up of 2D `canopy fly -o DIR` runs through the same world: trunks (solid) grown by the
 robot radius (dotted), each run's flown path coloured by speed, and every --every-th replan's
-local goal of the first run (crosses). For looking at one place where two planners differ
+local goal of the first run (crosses) and, with --plans A B, the committed plans of replans A..B
+of the first run (its `canopy fly --plans` plans.csv; thin lines, ending in a dot). For looking at one place where two planners differ
 (docs/results.md, "2026-12-24").
 
-Usage: scripts/zoom_view.py --x X0 X1 --y Y0 Y1 [--radius R] [--every N] -o OUT.png DIR [DIR ...]
+Usage: scripts/zoom_view.py --x X0 X1 --y Y0 Y1 [--radius R] [--every N] [--plans A B] -o OUT.png DIR [DIR ...]
 """
 import argparse
 import csv
@@ -24,6 +25,7 @@ def main():
     ap.add_argument("--y", nargs=2, type=float, required=True)
     ap.add_argument("--radius", type=float, default=0.25, help="robot radius [m]")
     ap.add_argument("--every", type=int, default=1, help="plot every N-th local goal")
+    ap.add_argument("--plans", nargs=2, type=int, help="draw the plans of replans A..B (needs plans.csv)")
     ap.add_argument("-o", "--out", required=True)
     a = ap.parse_args()
     world = yaml.safe_load(open(f"{a.dirs[0]}/world.yaml"))
@@ -47,6 +49,17 @@ def main():
     lg = [p for p in lg if a.x[0] <= p[0] <= a.x[1] and a.y[0] <= p[1] <= a.y[1]]
     if lg:
         ax.plot(*zip(*lg), "x", color="C0", ms=5, label=f"local goals of {a.dirs[0]}")
+    if a.plans:
+        plans = {}
+        for r in csv.DictReader(open(f"{a.dirs[0]}/plans.csv")):
+            i = int(r["index"])
+            if a.plans[0] <= i <= a.plans[1]:
+                plans.setdefault(i, []).append((float(r["x"]), float(r["y"])))
+        cmap = plt.get_cmap("autumn")
+        for j, (i, pts) in enumerate(sorted(plans.items())):
+            c = cmap(j / max(1, len(plans) - 1))
+            ax.plot(*zip(*pts), lw=0.8, color=c, label=f"plans {a.plans[0]}..{a.plans[1]}" if j == 0 else None)
+            ax.plot(*pts[-1], "o", ms=3, color=c)
     ax.set_title("flown paths (dots: speed), trunks grown by the robot radius (dotted)")
     ax.set_xlim(*a.x)
     ax.set_ylim(*a.y)

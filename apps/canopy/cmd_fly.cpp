@@ -1,6 +1,6 @@
 // `canopy fly`: a closed-loop mission through a forest or any map with the adaptive planner (or a
 // fixed lattice member, or the input-sampling baseline), writing log.csv, trajectory.csv,
-// summary.json and figures into OUT_DIR. The mission itself is canopy::run_fly
+// (with --plans) plans.csv, summary.json and figures into OUT_DIR. The mission itself is canopy::run_fly
 // (experiments/runs.hpp).
 #include <cmath>
 #include <cstdio>
@@ -40,6 +40,7 @@ struct FlyArgs {
   std::string timing;
   std::string out;
   bool no_plots = false;
+  bool plans = false;
   bool quiet = false;
 };
 
@@ -126,6 +127,7 @@ void run_fly(const FlyArgs& a) {
   job.vertices = a.vertices;
   job.budget_ms = a.budget_ms;
   if (!a.timing.empty()) job.timing = parse_timing_mode(a.timing);
+  job.record_plans = a.plans;
   LatticeProvider lattices = cli_lattice_provider(a.quiet);
   const FlyOutput fly = canopy::run_fly(job, lattices);
   const SimResult& r = fly.result;
@@ -135,6 +137,7 @@ void run_fly(const FlyArgs& a) {
   const fs::path out(a.out);
   write_log_csv(r, (out / "log.csv").string());
   write_trajectory_csv(r, (out / "trajectory.csv").string());
+  if (a.plans) write_plans_csv(r, (out / "plans.csv").string());
   std::ofstream(out / "summary.json") << fly.summary().dump(2) << '\n';
   if (fly.world) write_world(*fly.world, (out / "world.yaml").string());
   if (!a.no_plots) {
@@ -182,6 +185,8 @@ const Registration reg("fly", [](CLI::App& app) {
       ->check(CLI::IsMember({"work", "wall"}));
   cmd->add_option("-o,--out", args->out, "output directory")->required();
   cmd->add_flag("--no-plots", args->no_plots, "skip the PNG figures");
+  cmd->add_flag("--plans", args->plans,
+                "also write plans.csv: every committed plan, sampled like the flown trajectory (for scripts/zoom_view.py --plans)");
   cmd->add_flag("-q,--quiet", args->quiet, "no summary line");
   cmd->callback([args] { run_fly(*args); });
 });

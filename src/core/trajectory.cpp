@@ -70,6 +70,22 @@ PolySegment shift_segment(const PolySegment& s, double shift, double new_duratio
   return out;
 }
 
+double Trajectory::effort(int k) const {
+  // 8-point Gauss-Legendre on [-1, 1]: exact for polynomials of degree <= 15.
+  static constexpr double x[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267, 0.9602898564975363};
+  static constexpr double w[4] = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745, 0.1012285362903763};
+  double total = 0;
+  for (const auto& seg : segments_) {
+    const double h = 0.5 * seg.duration();
+    if (!(h > 0)) continue;
+    double sum = 0;
+    for (int i = 0; i < 4; ++i)
+      for (double sgn : {-1.0, 1.0}) sum += w[i] * seg.eval(k, h * (1 + sgn * x[i])).squaredNorm();
+    total += h * sum;
+  }
+  return total;
+}
+
 Trajectory Trajectory::slice(double t0, double t1) const {
   Trajectory out;
   if (segments_.empty() || !(t1 > t0)) return out;

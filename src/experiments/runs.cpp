@@ -364,6 +364,7 @@ FlyOutput run_fly(const FlyJob& job, LatticeProvider& lattices) {
     mf.sim.mission.replan_period = std::max(mf.sim.mission.replan_period, job.budget_ms / 1000.0);
   }
   if (job.timing) mf.sim.mission.timing = *job.timing;
+  if (job.record_plans) mf.sim.record_plans = true;
   if (spec.lattices.empty()) throw FormatError(out.mission_path, "lattices", "no lattice given (--lattice or lattices:)");
   mf.sim.validate(dim);
 

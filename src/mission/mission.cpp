@@ -5,6 +5,7 @@
 #include <optional>
 #include <fmt/format.h>
 
+#include "canopy/bvp/bvp.hpp"
 #include "canopy/core/error.hpp"
 #include "canopy/mission/braking.hpp"
 #include "canopy/search/heuristic.hpp"
@@ -63,6 +64,8 @@ void MissionConfig::validate(int dim) const {
   if (!(shot_radius >= 0) || !std::isfinite(shot_radius)) throw InvalidArgument("mission: shot_radius must be >= 0");
   for (double o : target_offsets)
     if (!(o > 0) || !std::isfinite(o)) throw InvalidArgument("mission: target_offsets must be positive");
+  if (!(plan_hysteresis >= 0 && plan_hysteresis < 1))
+    throw InvalidArgument("mission: plan_hysteresis must be in [0, 1)");
   if (!(unfinished_penalty >= 0) || !std::isfinite(unfinished_penalty))
     throw InvalidArgument("mission: unfinished_penalty must be >= 0");
   if (!(stop_speed > 0) || !std::isfinite(stop_speed)) throw InvalidArgument("mission: stop_speed must be positive");
@@ -183,6 +186,40 @@ std::vector<State> target_alternatives(const State& target, const VecX& u, const
 }
 
 }  // namespace
+
+void ReplanLoop::keep_previous_plan(const PlanRequest& req, const OccupancyGrid& planning, double step,
+                                    PlanResult& res, ReplanRecord& rec) const {
+  const Dynamics& dyn = planner_.dynamics();
+  if (intent_.empty() || intent_vmax_ != dyn.limits.vmax || intent_amax_ != dyn.limits.amax) return;
+  if (intent_.state_at(0, order_).max_abs_diff(req.start) > 1e-6) return;
+  // The kept plan: the intent, plus a final segment to the target when the target moved.
+  Trajectory kept = intent_;
+  const State end = kept.state_at(kept.duration(), order_);
+  std::uint64_t checks = 0, bvps = 0;
+  if (req.goal.exact_final) {
+    const State& fin = *req.goal.exact_final;
+    if (end.max_abs_diff(fin) > 1e-6) {
+      const BvpSolver solver(dyn, BvpOptions{planner_.rho()});
+      PolySegment seg;
+      ++bvps;
+      if (!solver.solve(end, fin, seg).ok()) return;
+      kept.append(seg);
+    }
+  } else if ((end.pos() - req.goal.position).norm() > req.goal.tolerance) {
+    return;
+  }
+  const bool free = trajectory_free(planning, kept, step, &checks);
+  // The check is planning work: charged to this replan like the planner's own.
+  res.stats.collision_checks += checks;
+  res.stats.online_bvps += bvps;
+  if (!free) return;
+  const double cost = planner_.rho() * kept.duration() + kept.effort(order_);
+  if (!(res.cost < (1 - cfg_.plan_hysteresis) * cost)) {
+    res.trajectory = std::move(kept);
+    res.cost = cost;
+    rec.kept_plan = true;
+  }
+}
 
 ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   if (known.dim() != dim_) throw InvalidArgument("mission: known map of the wrong dimension");
@@ -326,6 +363,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
       req.budget.wall_ms = rec.budget_ms;
     }
     PlanResult res = planner_.plan(req);
+    if (cfg_.plan_hysteresis > 0 && res.solved()) keep_previous_plan(req, planning, step, res, rec);
     rec.planned = true;
     rec.status = res.status;
     rec.collision_checks = res.stats.collision_checks;
@@ -349,6 +387,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
       rec.event = ReplanEvent::bad_start;
     } else {
       plan = std::move(res.trajectory);
+      rec.plan_cost = res.cost;
       accepted = true;
     }
   }
@@ -369,6 +408,8 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
     if (trajectory_free(safe, piece, step) && trajectory_free(safe, tail, step)) {
       commit(piece, tail);
       intent_ = plan.slice(period, plan.duration());
+      intent_vmax_ = dyn.limits.vmax;
+      intent_amax_ = dyn.limits.amax;
       rec.committed = true;
       rec.event = ReplanEvent::committed;
     } else {

@@ -93,7 +93,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
                 "robot_radius", "window_size", "local_goal_margin", "local_goal_tolerance", "goal_tolerance", "global",
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
                 "input_sampling", "lazy", "description", "objective", "cruise_fraction", "target_offsets", "shot_radius",
-                "unfinished_penalty", "stop_at_goal", "stop_speed", "progress_window", "progress_min",
+                "unfinished_penalty", "plan_hysteresis", "stop_at_goal", "stop_speed", "progress_window", "progress_min",
                 "braking_target", "obstacle_heuristic", "epsilon", "cost_to_go"});
   MissionConfig& mc = m.sim.mission;
   PlannerSpec& ps = m.planner;
@@ -153,6 +153,10 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   }
   if (auto n = root["shot_radius"]) mc.shot_radius = r.number(n, "shot_radius", 0, false);
   if (auto n = root["unfinished_penalty"]) mc.unfinished_penalty = r.number(n, "unfinished_penalty", 0, false);
+  if (auto n = root["plan_hysteresis"]) {
+    mc.plan_hysteresis = r.number(n, "plan_hysteresis", 0, false);
+    if (!(mc.plan_hysteresis < 1)) throw FormatError(source, "plan_hysteresis", "must be < 1");
+  }
   if (auto n = root["stop_at_goal"]) {
     try {
       mc.stop_at_goal = n.as<bool>();

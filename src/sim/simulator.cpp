@@ -141,10 +141,23 @@ SimResult simulate(const GroundTruth& truth, Planner& planner, const SimConfig& 
     r.full_graph_searches += rec.full_graph;
     if (rec.committed) {
       ++r.committed;
+      r.kept_plans += rec.kept_plan;
       r.committed_with_graph_edges += rec.plan_graph_edges > 0;
     }
     r.collision_checks += rec.collision_checks;
     r.planning_ms_total += rec.planning_ms;
+    if (cfg.record_plans && rec.committed) {
+      // The plan: its committed first period (now part of the flown trajectory), then the intent.
+      const double t0 = rec.plan_start, t1 = loop.committed_until();
+      const Trajectory& intent = loop.intent();
+      const double total = (t1 - t0) + intent.duration();
+      for (double tau = 0;; tau += cfg.trajectory_dt) {
+        const double tt = std::min(tau, total);
+        const VecX p = tt <= t1 - t0 ? VecX(loop.trajectory().eval(0, t0 + tt)) : VecX(intent.eval(0, tt - (t1 - t0)));
+        r.plans.push_back({rec.index, tt, p});
+        if (tt >= total) break;
+      }
+    }
     r.log.push_back(std::move(row));
     // The robot flies [t, now] (committed at earlier cycles).
     if (sample_flown(checked_until, loop.now())) break;
@@ -210,7 +223,7 @@ void write_log_csv(const SimResult& r, const std::string& path) {
   if (d == 3) out << ",local_goal_z";
   out << ",dispersion,vertices,family,level,status,committed,event,planning_ms,wall_ms,budget_ms,collision_checks,"
          "expansions,vmax,amax,period,revealed,decision,online_bvps,generated,no_progress,global_length,bound_tests,"
-         "field_cells,graph_edges,full_graph\n";
+         "field_cells,graph_edges,full_graph,kept_plan\n";
   for (const auto& row : r.log) {
     const auto& rec = row.record;
     out << rec.index << ',' << num(rec.time) << ',' << num(rec.plan_start);
@@ -226,7 +239,8 @@ void write_log_csv(const SimResult& r, const std::string& path) {
         << ',' << rec.collision_checks << ',' << rec.expansions << ',' << num(rec.vmax) << ',' << num(rec.amax) << ','
         << num(rec.period) << ',' << row.revealed << ',' << csv_quote(row.decision) << ',' << rec.online_bvps << ','
         << rec.generated << ',' << (rec.no_progress ? 1 : 0) << ',' << num(rec.global_length) << ',' << rec.bound_tests
-        << ',' << rec.field_cells << ',' << rec.plan_graph_edges << ',' << (rec.full_graph ? 1 : 0) << '\n';
+        << ',' << rec.field_cells << ',' << rec.plan_graph_edges << ',' << (rec.full_graph ? 1 : 0) << ','
+        << (rec.kept_plan ? 1 : 0) << '\n';
   }
 }
 
@@ -246,6 +260,19 @@ void write_trajectory_csv(const SimResult& r, const std::string& path) {
   }
 }
 
+void write_plans_csv(const SimResult& r, const std::string& path) {
+  auto out = open_out(path);
+  const int d = static_cast<int>(r.goal.size());
+  out << "index,t";
+  for (int a = 0; a < d; ++a) out << ',' << axis_name(a);
+  out << '\n';
+  for (const auto& s : r.plans) {
+    out << s.index << ',' << num(s.t);
+    for (int a = 0; a < d; ++a) out << ',' << num(s.pos[a]);
+    out << '\n';
+  }
+}
+
 std::string summary_json(const SimResult& r, int indent) {
   nlohmann::json j;
   j["outcome"] = to_string(r.outcome);
@@ -258,6 +285,7 @@ std::string summary_json(const SimResult& r, int indent) {
   j["min_clearance_m"] = std::isfinite(r.min_clearance) ? nlohmann::json(r.min_clearance) : nlohmann::json(nullptr);
   j["replans"] = r.replans;
   j["timeouts"] = r.timeouts;
+  j["kept_plans"] = r.kept_plans;
   j["failures"] = r.failures;
   j["fallbacks"] = r.fallbacks;
   j["committed_plans"] = r.committed;

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "canopy/bvp/bvp.hpp"
+#include "canopy/core/trajectory.hpp"
 
 using namespace canopy;
 
@@ -161,6 +162,15 @@ TEST(Bvp, BoundaryConditionsAndEffortQuadrature) {
         const double J = solver.effort(a, b, T);
         const double Jq = quadrature_effort(seg, order);
         EXPECT_NEAR(J, Jq, 1e-8 * std::max(1.0, Jq));
+        // Trajectory::effort (the mission's plan cost) is the same integral, split anywhere.
+        const Trajectory whole({seg});
+        const double cut = 0.3 * T;
+        Trajectory split = whole.slice(0, cut);
+        const Trajectory rest = whole.slice(cut, T);
+        for (const auto& piece : rest.segments()) split.append(piece);
+        ASSERT_EQ(split.size(), 2u);
+        EXPECT_NEAR(whole.effort(order), J, 1e-8 * std::max(1.0, J));
+        EXPECT_NEAR(split.effort(order), J, 1e-8 * std::max(1.0, J));
       }
     }
 }

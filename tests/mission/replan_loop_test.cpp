@@ -3,7 +3,8 @@
 // time; a plan over its budget or past the period is a timeout and is not used; a search that
 // ran out of budget is a timeout too; without a plan the robot follows the braking trajectory
 // verified at the previous commit and stops inside known-free space; a target plan arrives and
-// rests at the goal; a robot that holds still gets the no-progress event.
+// rests at the goal; a robot that holds still gets the no-progress event; plan_hysteresis keeps
+// the previous plan unless the new one is clearly cheaper, and never a blocked one.
 #include <gtest/gtest.h>
 
 #include <functional>
@@ -268,6 +269,120 @@ TEST(ReplanLoop, HoldingStillSendsNoProgress) {
   EXPECT_EQ(flagged, 5);
   EXPECT_EQ(planner.events.size(), 5u);
   for (const auto e : planner.events) EXPECT_EQ(e, FlightEvent::no_progress);  // and never progress
+}
+
+/// A plan that differs from the direct BVP: a detour through a state 2 m to the side of the
+/// straight line, reported at `factor` x the direct BVP's cost (what a planner would claim).
+PlanResult detour(const PlanRequest& r, const Dynamics& dyn, double factor) {
+  const BvpSolver solver(dyn, BvpOptions{10, 20});
+  const PlanResult direct = bvp_to_target(r, dyn);
+  PlanResult res = direct;
+  State via = State::at_rest(VecX(0.5 * (VecX(r.start.pos()) + VecX(r.goal.exact_final->pos()))), 3);
+  via(0, 1) += 2.0;
+  via(1, 0) = 1.0;
+  PolySegment a, b;
+  if (!solver.solve(r.start, via, a).ok() || !solver.solve(via, *r.goal.exact_final, b).ok()) return direct;
+  res.trajectory = Trajectory({a, b});
+  res.cost = factor * direct.cost;
+  return res;
+}
+
+/// Largest |y - 10| along the flown trajectory.
+double swing(const ReplanLoop& loop) {
+  double m = 0;
+  for (double t = 0; t < loop.trajectory().duration(); t += 0.02) m = std::max(m, std::abs(loop.trajectory().eval(0, t)[1] - 10));
+  return m;
+}
+
+TEST(ReplanLoop, PlanHysteresisKeepsThePreviousPlanUnlessTheNewOneIsClearlyCheaper) {
+  // A fixed target (the mission goal is in the window): the first plan is the direct BVP; every
+  // later plan is a detour claimed at `factor` x the direct cost. Kept: the flight stays on the
+  // line; replaced (a clearly cheaper claim, or hysteresis off): the detour is flown.
+  const Dynamics dyn{2, 3, Limits{3.0, 2.0, kInf}};
+  auto fly = [&](double hysteresis, double factor, int* kept) {
+    MissionConfig cfg = config();
+    cfg.stop_at_goal = true;
+    cfg.plan_hysteresis = hysteresis;
+    ScriptedPlanner planner([&](const PlanRequest& r, int q) { return q == 0 ? bvp_to_target(r, dyn) : detour(r, dyn, factor); });
+    auto loop = std::make_unique<ReplanLoop>(planner, cfg, v2(2, 10), v2(9, 10));  // in the window
+    const OccupancyGrid known = known_free();
+    *kept = 0;
+    for (int k = 0; k < 12; ++k) {
+      const ReplanRecord rec = loop->replan(known);
+      EXPECT_TRUE(rec.committed) << k;
+      EXPECT_TRUE(std::isfinite(rec.plan_cost)) << k;
+      EXPECT_TRUE(rec.local_goal_is_mission_goal) << k;
+      if (k == 0) {
+        EXPECT_FALSE(rec.kept_plan);
+      }
+      *kept += rec.kept_plan;
+    }
+    return swing(*loop);
+  };
+  int kept = 0;
+  EXPECT_LT(fly(0.1, 0.95, &kept), 1e-6) << "a 5 % cheaper claim does not beat a 10 % hysteresis";
+  EXPECT_EQ(kept, 11);
+  EXPECT_GT(fly(0.1, 0.8, &kept), 0.1) << "a 20 % cheaper plan replaces the kept one";
+  EXPECT_EQ(kept, 0);
+  EXPECT_GT(fly(0.0, 0.95, &kept), 0.1) << "off: every replan flies its new plan";
+  EXPECT_EQ(kept, 0);
+}
+
+TEST(ReplanLoop, PlanHysteresisNeverKeepsABlockedPlanAndChargesItsCheck) {
+  // After the first plan an obstacle appears on the straight line: the kept plan would pass it, so
+  // the new (costlier) detour is flown. The kept plan's check is charged as planning work.
+  const Dynamics dyn{2, 3, Limits{3.0, 2.0, kInf}};
+  MissionConfig cfg = config();
+  cfg.stop_at_goal = true;
+  cfg.plan_hysteresis = 0.1;
+  ScriptedPlanner planner([&](const PlanRequest& r, int q) { return q == 0 ? bvp_to_target(r, dyn) : detour(r, dyn, 1.5); });
+  ReplanLoop loop(planner, cfg, v2(2, 10), v2(9, 10));
+  OccupancyGrid known = known_free();
+  const ReplanRecord r0 = loop.replan(known);
+  ASSERT_TRUE(r0.committed);
+  const ReplanRecord r1 = loop.replan(known);  // free: kept, the check charged on top of the script's
+  EXPECT_TRUE(r1.kept_plan);
+  EXPECT_GT(r1.collision_checks, 100u);
+  EXPECT_GT(r1.planning_ms, 100 * cfg.work.ms_per_check);
+  for (int x = 55; x < 65; ++x)
+    for (int y = 97; y < 103; ++y) known.set({x, y, 0}, Cell::occupied);  // around (6, 10)
+  const ReplanRecord r2 = loop.replan(known);
+  EXPECT_FALSE(r2.kept_plan);
+  EXPECT_TRUE(r2.committed);
+}
+
+TEST(ReplanLoop, PlanHysteresisExtendsTheKeptPlanToAMovedTarget) {
+  // A goal beyond the window: the local goal moves with the robot. The kept plan is the intent
+  // plus one final segment to the new target: continuous, ending exactly at that target.
+  const Dynamics dyn{2, 3, Limits{3.0, 2.0, kInf}};
+  MissionConfig cfg = config();
+  cfg.plan_hysteresis = 0.1;
+  ScriptedPlanner planner([&](const PlanRequest& r, int) {
+    PlanResult res = bvp_to_target(r, dyn);
+    res.cost *= 0.95;  // claimed slightly cheaper than it is
+    return res;
+  });
+  ReplanLoop loop(planner, cfg, v2(2, 10), v2(38, 10));
+  const OccupancyGrid known = known_free();
+  int kept = 0;
+  for (int k = 0; k < 10; ++k) {
+    const ReplanRecord rec = loop.replan(known);
+    ASSERT_TRUE(rec.committed) << k;
+    kept += rec.kept_plan;
+    const State& target = *planner.requests.back().goal.exact_final;
+    const Trajectory& intent = loop.intent();
+    ASSERT_FALSE(intent.empty());
+    EXPECT_LT(intent.state_at(intent.duration(), 3).max_abs_diff(target), 1e-6) << k;
+    EXPECT_TRUE(intent.is_continuous(3, 1e-6)) << k;
+  }
+  EXPECT_GE(kept, 5);
+  EXPECT_TRUE(loop.trajectory().is_continuous(3, 1e-6));
+  EXPECT_LT(swing(loop), 1e-6);
+  for (double bad : {-0.1, 1.0, std::nan("")}) {
+    MissionConfig c = config();
+    c.plan_hysteresis = bad;
+    EXPECT_THROW(c.validate(2), InvalidArgument) << bad;
+  }
 }
 
 }  // namespace

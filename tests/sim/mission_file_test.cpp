@@ -27,6 +27,7 @@ adaptive: {window: 4, easy_margin: 0.2, speedup_progress: 3}
 lazy: true
 cost_to_go: true
 target_offsets: [0.25, 0.5]
+plan_hysteresis: 0.1
 )",
                                            "m.yaml", "/base");
   EXPECT_EQ(m.planner.kind, PlannerKind::lattice);
@@ -48,6 +49,8 @@ target_offsets: [0.25, 0.5]
   EXPECT_TRUE(m.planner.cost_to_go);
   EXPECT_EQ(m.sim.mission.target_offsets, (std::vector<double>{0.25, 0.5}));
   EXPECT_TRUE(d.sim.mission.target_offsets.empty());
+  EXPECT_DOUBLE_EQ(m.sim.mission.plan_hysteresis, 0.1);
+  EXPECT_EQ(d.sim.mission.plan_hysteresis, 0.0);
 }
 
 void expect_rejected(const std::string& yaml, const std::string& field) {
@@ -77,6 +80,8 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("target_offsets: 0.3\n", "target_offsets");
   expect_rejected("adaptive: {speedup_progress: -2}\n", "adaptive.speedup_progress");
   expect_rejected("target_offsets: [0.3, 0]\n", "target_offsets");
+  expect_rejected("plan_hysteresis: -0.1\n", "plan_hysteresis");
+  expect_rejected("plan_hysteresis: 1\n", "plan_hysteresis");
   expect_rejected("[1, 2\n", "");
   EXPECT_THROW(read_mission_file("/nonexistent/mission.yaml"), FormatError);
 }

@@ -1,6 +1,8 @@
 // Sensor and closed-loop simulation with the small test lattice.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <map>
 #include <random>
 
 #include "canopy/adaptive/adaptive_planner.hpp"
@@ -62,12 +64,18 @@ SimConfig fast_config() {
   return cfg;
 }
 
-TEST(Simulator, EmptyWorldReachesTheGoal) {
+/// 26 x 12 m without trees, start (2, 6), goal (24, 6).
+World empty_world() {
   World w;
   w.lower = v2(0, 0);
   w.upper = v2(26, 12);
   w.start = v2(2, 6);
   w.goal = v2(24, 6);
+  return w;
+}
+
+TEST(Simulator, EmptyWorldReachesTheGoal) {
+  const World w = empty_world();
   LatticePlanner planner(test_lattice().graph(32));
   const SimResult r = simulate(w, planner, fast_config());
   EXPECT_EQ(r.outcome, MissionOutcome::success) << r.message;
@@ -75,6 +83,48 @@ TEST(Simulator, EmptyWorldReachesTheGoal) {
   EXPECT_LE(r.max_speed, std::sqrt(2.0) * 3.0 + 1e-6);
   EXPECT_GT(r.mean_speed, 0.5);
   EXPECT_FALSE(r.log.empty());
+  EXPECT_TRUE(r.plans.empty()) << "plans are kept only on request";
+}
+
+TEST(Simulator, RecordedPlansStartWhereTheyWereCommittedAndFollowTheFlight) {
+  // record_plans: one sampled plan per committed replan, starting at the replan's start state;
+  // the flown trajectory over the committed period is the plan's first period.
+  const World w = empty_world();
+  SimConfig cfg = fast_config();
+  cfg.record_plans = true;
+  LatticePlanner planner(test_lattice().graph(32));
+  const SimResult r = simulate(w, planner, cfg);
+  ASSERT_EQ(r.outcome, MissionOutcome::success) << r.message;
+  std::map<std::uint64_t, std::vector<const PlanSample*>> by_index;
+  for (const auto& s : r.plans) by_index[s.index].push_back(&s);
+  std::size_t committed = 0, matched = 0;
+  for (const auto& row : r.log) {
+    const ReplanRecord& rec = row.record;
+    if (!rec.committed) {
+      EXPECT_EQ(by_index.count(rec.index), 0u) << rec.index;
+      continue;
+    }
+    ++committed;
+    ASSERT_EQ(by_index.count(rec.index), 1u) << rec.index;
+    const auto& pts = by_index[rec.index];
+    EXPECT_EQ(pts.front()->t, 0.0);
+    EXPECT_LT((pts.front()->pos - VecX(rec.start.pos())).norm(), 1e-9) << rec.index;
+    for (std::size_t k = 1; k < pts.size(); ++k) EXPECT_GT(pts[k]->t, pts[k - 1]->t);
+    // Within the committed period the plan is what was flown.
+    for (const PlanSample* s : pts) {
+      if (s->t > rec.period) break;
+      const auto flown = std::min_element(r.trajectory.begin(), r.trajectory.end(), [&](const auto& a, const auto& b) {
+        return std::abs(a.t - rec.plan_start - s->t) < std::abs(b.t - rec.plan_start - s->t);
+      });
+      if (std::abs(flown->t - rec.plan_start - s->t) < 1e-9) {
+        EXPECT_LT((VecX(flown->state.pos()) - s->pos).norm(), 1e-9) << rec.index << " t " << s->t;
+        ++matched;
+      }
+    }
+  }
+  EXPECT_EQ(by_index.size(), committed);
+  EXPECT_EQ(committed, r.committed);
+  EXPECT_GT(matched, 2 * committed) << "the flown samples were compared with the plans";
 }
 
 TEST(Simulator, AdaptivePlannerFliesAForestDeterministically) {

@@ -34,6 +34,10 @@ class Trajectory {
   bool is_continuous(int order, double tol = 1e-6) const { return max_discontinuity(order) <= tol; }
   /// max over segments and axes of |derivative k|.
   double max_abs(int k) const;
+  /// Integral over the whole duration of |derivative k|^2 (summed over axes): the effort of
+  /// the BVP cost for k = the system's order (jerk for q = 3). Exact for segments of up to 8
+  /// coefficients (8-point Gauss-Legendre per segment).
+  double effort(int k) const;
 
   /// The part on [t0, t1] of global time, as new segments re-parametrised from 0.
   Trajectory slice(double t0, double t1) const;

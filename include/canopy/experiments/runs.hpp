@@ -164,6 +164,7 @@ struct FlyJob {
   std::size_t vertices = 0;           ///< lattice planner: member size
   double budget_ms = 0;               ///< planning budget per replan [ms]; the replan period grows to hold it
   std::optional<TimingMode> timing;
+  bool record_plans = false;          ///< keep every committed plan (SimResult::plans)
   /// Throws InvalidArgument for a negative or non-finite budget.
   void validate() const;
 };

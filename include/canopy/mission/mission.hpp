@@ -77,6 +77,13 @@ struct MissionConfig {
   /// Target objective: a plan may also end in the goal ball without reaching the target, at
   /// this many seconds of the planner's time weight (rho x s) plus the missing segment's cost.
   double unfinished_penalty = 1.0;
+  /// Plan consistency: > 0 keeps the last committed plan's unflown rest (extended by one final
+  /// segment to the current target when that moved) instead of the new plan unless the new
+  /// plan's cost is below (1 - plan_hysteresis) x the kept one's. The kept plan must start at
+  /// the planning start, stay free on the planning map, reach the target (target objective) or
+  /// the goal ball (ball objective), and come from the same limits. Its check is charged as
+  /// planning work. 0: every replan flies its new plan.
+  double plan_hysteresis = 0.0;
   /// The robot must come to rest in the goal ball (success needs |v| <= stop_speed there);
   /// otherwise it may pass through it at a speed whose braking trajectory stays known-free.
   bool stop_at_goal = false;
@@ -141,6 +148,8 @@ struct ReplanRecord {
   bool global_replanned = false;
   double global_length = kInf;  ///< remaining length of the global path from the robot [m]
   bool no_progress = false;     ///< FlightEvent::no_progress was sent this cycle
+  bool kept_plan = false;       ///< the previous plan was kept over the new one (plan_hysteresis)
+  double plan_cost = kInf;      ///< cost of the plan flown (the new plan's, or the kept one's)
 };
 
 class ReplanLoop {
@@ -173,6 +182,10 @@ class ReplanLoop {
 
  private:
   void commit(const Trajectory& piece, const Trajectory& tail);
+  /// plan_hysteresis: replaces `res`'s plan by the intent (extended to the target) when that is
+  /// still valid and the new plan is not clearly cheaper; charges the check to res.stats.
+  void keep_previous_plan(const PlanRequest& req, const OccupancyGrid& planning, double step, PlanResult& res,
+                          ReplanRecord& rec) const;
   Trajectory pad(const Trajectory& t, double duration) const;
 
   Planner& planner_;
@@ -182,6 +195,7 @@ class ReplanLoop {
   Limits brake_;
   double vmax_ref_;
   Trajectory past_, tail_, intent_;
+  double intent_vmax_ = kInf, intent_amax_ = kInf;  ///< limits the intent was planned under
   double now_ = 0, t_c_ = 0;
   GlobalPlanner global_planner_;
   GlobalPath global_;

@@ -37,6 +37,7 @@ struct SimConfig {
   double progress_distance = 0.5;  ///< [m]
   double check_step = 0.02;        ///< spacing of the ground-truth check of the flown path [m]
   double trajectory_dt = 0.05;     ///< sampling of the flown trajectory in the results [s]
+  bool record_plans = false;       ///< keep each committed plan, sampled every trajectory_dt (SimResult::plans)
   void validate(int dim) const;
 };
 
@@ -56,6 +57,13 @@ struct TrajectorySample {
   State state;
 };
 
+/// A sample of a committed plan (SimConfig::record_plans): replan `index`, `t` from the plan's start.
+struct PlanSample {
+  std::uint64_t index = 0;
+  double t = 0;
+  VecX pos;
+};
+
 struct SimResult {
   MissionOutcome outcome = MissionOutcome::timeout;
   std::string message;
@@ -67,12 +75,14 @@ struct SimResult {
   /// Committed plans with at least one graph edge (a lattice edge or a baseline primitive),
   /// against committed plans that are one start connection or one final shot.
   std::uint64_t committed_with_graph_edges = 0, committed = 0;
+  std::uint64_t kept_plans = 0;  ///< committed plans that were the previous plan kept (plan_hysteresis)
   std::uint64_t full_graph_searches = 0;  ///< replans whose lattice search fell back to the full edge set
   std::uint64_t dispersion_switches = 0, family_switches = 0;
   std::uint64_t collision_checks = 0;
   double planning_ms_total = 0;
   std::vector<SimLogRow> log;
   std::vector<TrajectorySample> trajectory;  ///< flown, every trajectory_dt
+  std::vector<PlanSample> plans;             ///< committed plans (SimConfig::record_plans), in replan order
   std::vector<PlannerSwitch> decisions;      ///< graph switches of the planner, in order
   VecX start, goal;
   std::string planner;
@@ -91,6 +101,8 @@ SimResult simulate(const World& world, Planner& planner, const SimConfig& config
 /// log.csv, trajectory.csv and summary.json (docs/formats.md, "Mission logs").
 void write_log_csv(const SimResult& r, const std::string& path);
 void write_trajectory_csv(const SimResult& r, const std::string& path);
+/// plans.csv: index, t (from the plan's start), x, y[, z] of each committed plan (SimConfig::record_plans).
+void write_plans_csv(const SimResult& r, const std::string& path);
 std::string summary_json(const SimResult& r, int indent = 2);
 
 }  // namespace canopy
