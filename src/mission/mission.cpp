@@ -246,7 +246,14 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   // gap is replaced by a wide one even when that is longer.
   const bool wide_first = cfg_.global.clearance > 0;
   const OccupancyGrid grown = planning_map(known_free, cfg_.robot_radius, cfg_.collision);
-  const bool blocked = global_.found && global_planner_.blocked(grown, global_);
+  // Only the part ahead of the robot counts: cells it has flown past may close behind it (a
+  // trunk seen more fully after passing it) without blocking anything.
+  GlobalPath ahead;
+  if (global_.found) {
+    ahead.found = true;
+    ahead.waypoints = remaining_path(global_.waypoints, start_pos);  // from the robot (its own cell is not checked)
+  }
+  const bool blocked = global_.found && global_planner_.blocked(grown, ahead);
   if (!global_.found || blocked || now_ - last_global_ >= cfg_.global.replan_period - 1e-9) {
     const OccupancyGrid wide =
         wide_first ? planning_map(known_free, cfg_.robot_radius + cfg_.global.clearance, cfg_.collision) : OccupancyGrid();
@@ -257,7 +264,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
       fresh_wide = fresh.found;
     }
     if (!fresh.found) fresh = global_planner_.plan(grown, start_pos, goal_);
-    const bool narrow = wide_first && global_.found && !blocked && fresh_wide && global_planner_.blocked(wide, global_);
+    const bool narrow = wide_first && global_.found && !blocked && fresh_wide && global_planner_.blocked(wide, ahead);
     // Hysteresis: a free path is kept unless the new one is clearly shorter than what is left of it.
     const bool keep = global_.found && !blocked && !narrow && fresh.found &&
                       remaining_length(global_.waypoints, start_pos) <= fresh.length + cfg_.global.switch_margin;

@@ -249,6 +249,35 @@ TEST(ReplanLoop, GlobalClearanceAvoidsNarrowGapsWhileAnotherRouteExists) {
   EXPECT_THROW(bad.global.validate(), InvalidArgument);
 }
 
+TEST(ReplanLoop, OnlyThePathAheadOfTheRobotCanBlockTheGlobalPath) {
+  // A post appears on the straight global path behind the robot: nothing is replanned (the
+  // robot flew past it). The same post ahead of the robot blocks the path: it is replanned.
+  const Dynamics dyn{2, 3, Limits{3.0, 2.0, kInf}};
+  auto run = [&](double post_x) {
+    MissionConfig cfg = config();
+    ScriptedPlanner planner([&](const PlanRequest& r, int) { return bvp_to_target(r, dyn); });
+    ReplanLoop loop(planner, cfg, v2(2, 10), v2(38, 10));
+    OccupancyGrid known = known_free();
+    for (int k = 0; k < 16; ++k) {
+      const ReplanRecord rec = loop.replan(known);
+      if (k == 0) {
+        EXPECT_TRUE(rec.global_replanned);
+      }
+    }
+    EXPECT_GT(loop.state_at(loop.now()).pos()[0], 7.0) << "the robot must be well past x = 4";
+    const int cx = static_cast<int>(post_x / 0.1);
+    for (int x = cx - 2; x < cx + 2; ++x)
+      for (int y = 98; y < 102; ++y) known.set({x, y, 0}, Cell::occupied);
+    return loop.replan(known);
+  };
+  const ReplanRecord behind = run(4.0);
+  EXPECT_FALSE(behind.global_replanned);
+  EXPECT_NEAR(behind.global_length, 38 - behind.start.pos()[0], 0.5);
+  const ReplanRecord ahead = run(20.0);
+  EXPECT_TRUE(ahead.global_replanned);
+  EXPECT_GT(ahead.global_length, 38 - ahead.start.pos()[0] + 0.01) << "the new path goes round the post";
+}
+
 TEST(ReplanLoop, HoldingStillSendsNoProgress) {
   MissionConfig cfg = config();
   cfg.progress_window = 2.0;
