@@ -25,6 +25,7 @@ LatticePlannerOptions lattice_planner_options(const PlannerSpec& spec) {
   if (spec.check == CheckMode::lazy) o.lazy = true;
   o.epsilon = spec.epsilon;
   o.cost_to_go = spec.cost_to_go;
+  o.world_anchor = spec.world_anchor;
   return o;
 }
 

@@ -289,6 +289,11 @@ PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
   sp.map = req.map;
   sp.stats = &st;
   sp.anchor = req.start.pos();
+  if (opt_.world_anchor && g.params().tiled) {
+    // The tile copy of the world-fixed lattice that holds the start: start_rel in [-pmax, pmax].
+    const double pitch = 2.0 * g.params().pmax;
+    for (int i = 0; i < sp.anchor.size(); ++i) sp.anchor[i] = pitch * std::round(sp.anchor[i] / pitch);
+  }
   sp.start = req.start;
   const VecX neg_anchor = -sp.anchor;
   const State start_rel = req.start.translated(neg_anchor);

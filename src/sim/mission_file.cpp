@@ -94,7 +94,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
                 "input_sampling", "lazy", "description", "objective", "cruise_fraction", "target_offsets", "shot_radius",
                 "unfinished_penalty", "plan_hysteresis", "stop_at_goal", "stop_speed", "progress_window", "progress_min",
-                "braking_target", "obstacle_heuristic", "epsilon", "cost_to_go"});
+                "braking_target", "obstacle_heuristic", "epsilon", "cost_to_go", "world_anchor"});
   MissionConfig& mc = m.sim.mission;
   PlannerSpec& ps = m.planner;
   if (auto n = root["planner"]) {
@@ -235,6 +235,13 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
       ps.cost_to_go = n.as<bool>();
     } catch (const YAML::Exception&) {
       throw FormatError(source, "cost_to_go", "expected true or false");
+    }
+  }
+  if (auto n = root["world_anchor"]) {
+    try {
+      ps.world_anchor = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw FormatError(source, "world_anchor", "expected true or false");
     }
   }
   if (auto n = root["epsilon"]) {

@@ -584,3 +584,25 @@ TEST(SpeedSuite, RejectsUnknownBenchmarksAndNoForests) {
 
 }  // namespace
 }  // namespace canopy
+
+namespace canopy {
+namespace {
+
+TEST(PlannerFactory, LatticeOptionsFollowTheSpec) {
+  // One configuration path: the mission's planner keys reach every lattice planner.
+  PlannerSpec spec;
+  EXPECT_FALSE(lattice_planner_options(spec).world_anchor);
+  EXPECT_FALSE(lattice_planner_options(spec).cost_to_go);
+  spec.world_anchor = true;
+  spec.cost_to_go = true;
+  spec.epsilon = 2.0;
+  spec.check = CheckMode::lazy;
+  const LatticePlannerOptions o = lattice_planner_options(spec);
+  EXPECT_TRUE(o.world_anchor);
+  EXPECT_TRUE(o.cost_to_go);
+  EXPECT_EQ(o.epsilon, 2.0);
+  EXPECT_TRUE(o.lazy);
+}
+
+}  // namespace
+}  // namespace canopy

@@ -303,6 +303,88 @@ TEST(LatticePlannerBvp, StartShotBoundKeepsOptimalCostsWithFewerBvps) {
   EXPECT_LT(work_on, work_off);
 }
 
+TEST(LatticePlannerBvp, WorldAnchoredPlansStayConsistentAlongTheirOwnRest) {
+  // Bellman along a replanning loop: from a state s1 on the plan, the rest of that plan is a
+  // path of a world-fixed lattice (the rest of its current edge is the BVP from s1 to that
+  // edge's end vertex, then the same edges), so a replan from s1 costs at most the rest. A
+  // lattice anchored at each start moves with s1 and breaks this in some of the same cases.
+  const SmallLattice& lat = test_lattice();
+  std::mt19937 rng(77);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int cases[2] = {0, 0}, consistent[2] = {0, 0};
+  for (int trial = 0; trial < 40; ++trial) {
+    const VecX start = v2(-6 + 2 * u(rng), 2 * u(rng)), goal = v2(5 + u(rng), 3 * u(rng));
+    const OccupancyGrid raw = forest(rng, 8, {start, goal});
+    const OccupancyGrid map = planning_map(raw, 0.2);
+    PlanRequest r;
+    r.map = &map;
+    r.start = State::from(start, v2(1.0 + u(rng), 0.5 * u(rng)), v2(0, 0));
+    r.goal.position = goal;
+    r.goal.tolerance = 1.0;
+    for (int world = 0; world < 2; ++world) {
+      LatticePlannerOptions o;
+      o.world_anchor = world == 1;
+      LatticePlanner planner(lat.graph(lat.default_member()), o);
+      const PlanResult first = planner.plan(r);
+      if (!first.solved() || first.trajectory.size() < 3) continue;
+      const VerifyReport rep = check(first, raw, 0.2, planner, r);
+      EXPECT_TRUE(rep.ok) << "trial " << trial << ": " << rep.summary();
+      // s1: a third of the way along the plan's second segment (a lattice edge).
+      const double t1 = first.trajectory[0].duration() + first.trajectory[1].duration() / 3;
+      const Trajectory head = first.trajectory.slice(0, t1);
+      const double rest = first.cost - (planner.rho() * t1 + head.effort(3));
+      PlanRequest again = r;
+      again.start = first.trajectory.state_at(t1, 3);
+      const PlanResult second = planner.plan(again);
+      // (Start-anchored, the replan may find no plan at all: the moved graph can miss the gap.)
+      if (world == 1) {
+        ASSERT_TRUE(second.solved()) << "trial " << trial << ": the rest is a path";
+      }
+      ++cases[world];
+      consistent[world] += second.solved() && second.cost <= rest * (1 + 1e-6) + 1e-6;
+      if (world == 1) {
+        EXPECT_LE(second.cost, rest * (1 + 1e-6) + 1e-6) << "trial " << trial << ": a world-fixed lattice keeps the rest";
+      }
+    }
+  }
+  EXPECT_GE(cases[0], 20);
+  EXPECT_GE(cases[1], 20);
+  EXPECT_EQ(consistent[1], cases[1]);
+  EXPECT_LT(consistent[0], cases[0]) << "the start-anchored lattice moved with the start in none of the cases";
+  std::printf("consistent replans: start-anchored %d of %d, world-anchored %d of %d\n", consistent[0], cases[0],
+              consistent[1], cases[1]);
+}
+
+TEST(LatticePlannerBvp, WorldAnchoredRestStartsOnTheGridAreVertexZero) {
+  // On a grid point of the world-fixed lattice a start at rest is vertex 0 (no online BVP);
+  // elsewhere it connects by BVPs, and the same query moved by whole tiles costs the same.
+  const SmallLattice& lat = test_lattice();
+  const auto graph = lat.graph(lat.default_member());
+  const double pitch = 2 * graph->params().pmax;
+  LatticePlannerOptions o;
+  o.world_anchor = true;
+  LatticePlanner planner(graph, o);
+  const OccupancyGrid raw = free_map(3 * pitch);
+  const OccupancyGrid map = planning_map(raw, 0.2);
+  auto plan_from = [&](const VecX& p, const VecX& goal) {
+    PlanRequest r;
+    r.map = &map;
+    r.start = State::at_rest(p, 3);
+    r.goal.position = goal;
+    r.goal.tolerance = 0.5;
+    return planner.plan(r);
+  };
+  const PlanResult on_grid = plan_from(v2(0, 0), v2(3, 1));
+  ASSERT_TRUE(on_grid.solved()) << on_grid.message;
+  EXPECT_EQ(on_grid.stats.online_bvps, 0u);
+  const PlanResult off_grid = plan_from(v2(0.3, -0.2), v2(3.3, 0.8));
+  ASSERT_TRUE(off_grid.solved()) << off_grid.message;
+  EXPECT_GT(off_grid.stats.online_bvps, 0u);
+  const PlanResult moved = plan_from(v2(0.3 - pitch, -0.2 + pitch), v2(3.3 - pitch, 0.8 + pitch));
+  ASSERT_TRUE(moved.solved()) << moved.message;
+  EXPECT_NEAR(moved.cost, off_grid.cost, 1e-9 * off_grid.cost);
+}
+
 TEST(FinalAlternatives, TriedOnlyWhereTheShotToTheTargetIsBlocked) {
   // A post on the straight line to a cruise target: the shot to it is blocked, the one to the
   // target moved 0.8 m sideways is free. Both planners (one A* core) end there; with the

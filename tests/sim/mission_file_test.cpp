@@ -28,6 +28,7 @@ lazy: true
 cost_to_go: true
 target_offsets: [0.25, 0.5]
 plan_hysteresis: 0.1
+world_anchor: true
 )",
                                            "m.yaml", "/base");
   EXPECT_EQ(m.planner.kind, PlannerKind::lattice);
@@ -51,6 +52,8 @@ plan_hysteresis: 0.1
   EXPECT_TRUE(d.sim.mission.target_offsets.empty());
   EXPECT_DOUBLE_EQ(m.sim.mission.plan_hysteresis, 0.1);
   EXPECT_EQ(d.sim.mission.plan_hysteresis, 0.0);
+  EXPECT_TRUE(m.planner.world_anchor);
+  EXPECT_FALSE(d.planner.world_anchor);
 }
 
 void expect_rejected(const std::string& yaml, const std::string& field) {
@@ -82,6 +85,7 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("target_offsets: [0.3, 0]\n", "target_offsets");
   expect_rejected("plan_hysteresis: -0.1\n", "plan_hysteresis");
   expect_rejected("plan_hysteresis: 1\n", "plan_hysteresis");
+  expect_rejected("world_anchor: sometimes\n", "world_anchor");
   expect_rejected("[1, 2\n", "");
   EXPECT_THROW(read_mission_file("/nonexistent/mission.yaml"), FormatError);
 }

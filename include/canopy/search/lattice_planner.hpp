@@ -39,6 +39,12 @@ struct LatticePlannerOptions {
   /// free, only start edges to vertex copies whose BVP lower bound plus heuristic is below the
   /// shot's cost are solved. Same optimal cost (epsilon 1), far fewer online BVPs.
   bool start_shot_bound = true;
+  /// Where the lattice lies. false: anchored at each query's start position (a start at rest is
+  /// vertex 0 of tile 0, connected without online BVPs). true: fixed in the world, its tiles on
+  /// the grid 2 pmax x k from the origin, so that successive queries of a replanning loop
+  /// search the same vertices (the rest of the last plan stays a path of the graph: plans are
+  /// consistent); every start, at rest too, connects by online BVPs.
+  bool world_anchor = false;
   bool record_visited = false;  ///< keep the positions of expanded states (for figures)
   /// Build the lattice's free-space cost-to-go table (cost_to_go.hpp) with the planner and use
   /// it, combined by max with the other bounds, for every query into a goal ball without an

@@ -66,6 +66,9 @@ struct PlannerSpec {
   /// Lattice planners build the free-space cost-to-go table of each graph (search/cost_to_go.hpp)
   /// and use it for ball goals (not for target objectives, whose shots it cannot bound).
   bool cost_to_go = false;
+  /// Lattice planners: the lattice fixed in the world, not anchored at each start
+  /// (LatticePlannerOptions::world_anchor).
+  bool world_anchor = false;
 };
 
 struct MissionFile {
