@@ -22,6 +22,7 @@ import csv
 import math
 import os
 import random
+import signal
 import sys
 
 
@@ -146,4 +147,5 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # quiet when piped into head
     main()

@@ -26,6 +26,10 @@ stop_at_goal: false
 # adaptive planner moves to a slower family.
 progress_window: 2.0
 progress_min: 1.0
+# The lattice fixed in the world, not anchored at each start: successive plans search the same
+# vertices, so the rest of the last plan stays a path and plans agree (docs/architecture.md,
+# "Where the lattice lies").
+world_anchor: true
 global: {resolution: 0.25, algorithm: jps, replan_period: 1.0, switch_margin: 1.0}
 sensor: {range: 10}
 map_resolution: 0.1

@@ -26,6 +26,8 @@ unfinished_penalty: 1.0
 stop_at_goal: false
 progress_window: 2.0
 progress_min: 1.0
+# The lattice fixed in the world (docs/architecture.md, "Where the lattice lies").
+world_anchor: true
 global: {resolution: 0.25, algorithm: astar, replan_period: 1.0, switch_margin: 1.0}
 sensor: {range: 10, rays_3d: 20000}
 # 0.2 m cells: a 12 x 12 x 6 m window is 108 000 cells, rebuilt (inflated, clearance field) every cycle.
