@@ -43,7 +43,8 @@ struct LatticePlannerOptions {
   /// vertex 0 of tile 0, connected without online BVPs). true: fixed in the world, its tiles on
   /// the grid 2 pmax x k from the origin, so that successive queries of a replanning loop
   /// search the same vertices (the rest of the last plan stays a path of the graph: plans are
-  /// consistent); every start, at rest too, connects by online BVPs.
+  /// consistent); every start, at rest too, connects by online BVPs. Tiled lattices only: an
+  /// untiled one covers just its box around the anchor and stays anchored at the start.
   bool world_anchor = false;
   bool record_visited = false;  ///< keep the positions of expanded states (for figures)
   /// Build the lattice's free-space cost-to-go table (cost_to_go.hpp) with the planner and use
