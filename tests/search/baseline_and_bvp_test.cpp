@@ -308,11 +308,13 @@ TEST(LatticePlannerBvp, WorldAnchoredPlansStayConsistentAlongTheirOwnRest) {
   // path of a world-fixed lattice (the rest of its current edge is the BVP from s1 to that
   // edge's end vertex, then the same edges), so a replan from s1 costs at most the rest. A
   // lattice anchored at each start moves with s1 and breaks this in some of the same cases.
+  // (How many trials give a usable plan depends on floating point: 19 of 40 world-anchored
+  // in the ASan build, 21 in Release; hence 60 trials and a floor of 20.)
   const SmallLattice& lat = test_lattice();
   std::mt19937 rng(77);
   std::uniform_real_distribution<double> u(-1, 1);
   int cases[2] = {0, 0}, consistent[2] = {0, 0};
-  for (int trial = 0; trial < 40; ++trial) {
+  for (int trial = 0; trial < 60; ++trial) {
     const VecX start = v2(-6 + 2 * u(rng), 2 * u(rng)), goal = v2(5 + u(rng), 3 * u(rng));
     const OccupancyGrid raw = forest(rng, 8, {start, goal});
     const OccupancyGrid map = planning_map(raw, 0.2);
