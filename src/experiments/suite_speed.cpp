@@ -162,6 +162,9 @@ struct SpeedRun {
     if (members.empty()) members.push_back(lat->default_member());
     PlannerSpec spec = mission.planner;
     spec.lattices = {res.lattice};
+    // Single plans from rest: the lattice anchored at the start (the start is vertex 0, as in
+    // DESIGN.md); the missions' world_anchor is for replanning loops.
+    spec.world_anchor = false;
     for (auto k : members) {
       spec.kind = PlannerKind::lattice;
       spec.vertices = k;
@@ -218,6 +221,7 @@ struct SpeedRun {
     PlannerSpec spec = mission.planner;
     spec.lattices = {lattice_path};
     spec.kind = PlannerKind::lattice;
+    spec.world_anchor = false;  // single plans from rest, as in plan(): the start is vertex 0
     spec.vertices = p.forest_vertices;  // 0: the default member
     const std::size_t member = p.forest_vertices ? p.forest_vertices : flat->default_member();
     const auto lattice_planner = make_planner(spec, lattices);

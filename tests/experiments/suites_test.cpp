@@ -571,6 +571,32 @@ TEST(SpeedSuite, ForestsBenchmarkVerifiesEveryPlanAndReportsRatiosOfMapsBothSolv
   EXPECT_NE(o.text.find("forests: single plans"), std::string::npos);
 }
 
+TEST(SpeedSuite, SinglePlansIgnoreTheMissionsWorldAnchor) {
+  // The forests benchmark plans single queries from rest: the lattice stays anchored at the
+  // start (vertex 0), whatever the mission's world_anchor says (that key is for replanning
+  // loops). Same plans, same expansions with it on and off.
+  SpeedParams p;
+  p.forest_lattice = kLattice;
+  p.forests = 1;
+  p.only = {"forests"};
+  p.threads = 1;
+  p.mission = test_mission();
+  const SpeedResult off = run_speed(p, provider());
+  p.mission->planner.world_anchor = true;
+  const SpeedResult on = run_speed(p, provider());
+  ASSERT_EQ(off.forests.size(), 1u);
+  ASSERT_EQ(on.forests.size(), 1u);
+  for (auto member : {&SpeedForestRun::lattice, &SpeedForestRun::lattice_table}) {
+    const SpeedPlan& a = off.forests[0].*member;
+    const SpeedPlan& b = on.forests[0].*member;
+    EXPECT_EQ(a.verified, b.verified);
+    EXPECT_EQ(a.expansions, b.expansions);
+    if (a.verified) {
+      EXPECT_EQ(a.duration, b.duration);
+    }
+  }
+}
+
 TEST(SpeedSuite, RejectsUnknownBenchmarksAndNoForests) {
   SpeedParams p;
   p.only = {"forests", "bvpp"};
