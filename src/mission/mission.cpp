@@ -394,7 +394,6 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
       rec.event = ReplanEvent::bad_start;
     } else {
       plan = std::move(res.trajectory);
-      rec.plan_cost = res.cost;
       accepted = true;
     }
   }

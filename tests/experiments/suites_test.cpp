@@ -520,13 +520,19 @@ TEST(ForestMissionSuite, ThreeDimensionalComparison) {
 namespace canopy {
 namespace {
 
-TEST(SpeedSuite, ForestsBenchmarkVerifiesEveryPlanAndReportsRatiosOfMapsBothSolve) {
+/// The speed suite's forests benchmark alone, on `forests` maps with the test lattice and mission.
+SpeedParams forests_only(int forests) {
   SpeedParams p;
   p.forest_lattice = kLattice;
-  p.forests = 2;
+  p.forests = forests;
   p.only = {"forests"};
   p.threads = 1;
   p.mission = test_mission();
+  return p;
+}
+
+TEST(SpeedSuite, ForestsBenchmarkVerifiesEveryPlanAndReportsRatiosOfMapsBothSolve) {
+  const SpeedParams p = forests_only(2);
   const SpeedResult r = run_speed(p, provider());
   ASSERT_EQ(r.forests.size(), 2u);
   std::size_t both = 0;
@@ -575,12 +581,7 @@ TEST(SpeedSuite, SinglePlansIgnoreTheMissionsWorldAnchor) {
   // The forests benchmark plans single queries from rest: the lattice stays anchored at the
   // start (vertex 0), whatever the mission's world_anchor says (that key is for replanning
   // loops). Same plans, same expansions with it on and off.
-  SpeedParams p;
-  p.forest_lattice = kLattice;
-  p.forests = 1;
-  p.only = {"forests"};
-  p.threads = 1;
-  p.mission = test_mission();
+  SpeedParams p = forests_only(1);
   const SpeedResult off = run_speed(p, provider());
   p.mission->planner.world_anchor = true;
   const SpeedResult on = run_speed(p, provider());

@@ -339,7 +339,6 @@ TEST(ReplanLoop, PlanHysteresisKeepsThePreviousPlanUnlessTheNewOneIsClearlyCheap
     for (int k = 0; k < 12; ++k) {
       const ReplanRecord rec = loop->replan(known);
       EXPECT_TRUE(rec.committed) << k;
-      EXPECT_TRUE(std::isfinite(rec.plan_cost)) << k;
       EXPECT_TRUE(rec.local_goal_is_mission_goal) << k;
       if (k == 0) {
         EXPECT_FALSE(rec.kept_plan);

@@ -149,7 +149,6 @@ struct ReplanRecord {
   double global_length = kInf;  ///< remaining length of the global path from the robot [m]
   bool no_progress = false;     ///< FlightEvent::no_progress was sent this cycle
   bool kept_plan = false;       ///< the previous plan was kept over the new one (plan_hysteresis)
-  double plan_cost = kInf;      ///< cost of the plan flown (the new plan's, or the kept one's)
 };
 
 class ReplanLoop {
