@@ -7,6 +7,7 @@
 
 #include "canopy/bvp/bvp.hpp"
 #include "canopy/core/error.hpp"
+#include "canopy/map/inflate.hpp"
 #include "canopy/mission/braking.hpp"
 #include "canopy/search/heuristic.hpp"
 #include "canopy/mission/local_window.hpp"
@@ -73,6 +74,10 @@ void MissionConfig::validate(int dim) const {
     throw InvalidArgument("mission: progress_window must be positive and progress_min >= 0");
   if (!(robot_radius >= 0) || !std::isfinite(robot_radius)) throw InvalidArgument("mission: robot_radius must be >= 0");
   if (!(local_goal_margin >= 0)) throw InvalidArgument("mission: local_goal_margin must be >= 0");
+  if (!(local_goal_max_arc > 0)) throw InvalidArgument("mission: local_goal_max_arc must be > 0");
+  if (!(retreat_distance >= 0) || !std::isfinite(retreat_distance))
+    throw InvalidArgument("mission: retreat_distance must be finite and >= 0");
+  if (retreat_after < 1) throw InvalidArgument("mission: retreat_after must be >= 1");
   if (budget_ms > replan_period * 1000 + 1e-9)
     throw InvalidArgument("mission: budget_ms must not exceed the replan period (the planning latency)");
   if (window_size.size() != 0) {
@@ -97,6 +102,57 @@ ReplanLoop::ReplanLoop(Planner& planner, MissionConfig config, const VecX& start
   past_.append(hold_segment(start, cfg_.replan_period, 4));
   t_c_ = cfg_.replan_period;
   now_ = 0;
+}
+
+Trajectory ReplanLoop::retreat(const State& start, double from, const OccupancyGrid& safe, double step,
+                               double& target_time) const {
+  // Points of the flown path behind the robot, every 0.25 m of arc up to retreat_distance
+  // (sampled every 0.05 s back from t_c).
+  const VecX p0 = start.pos();
+  std::vector<VecX> back;
+  std::vector<double> when;
+  double arc = 0;
+  VecX prev = p0;
+  for (double t = from; t > 0 && arc < cfg_.retreat_distance;) {
+    t = std::max(0.0, t - 0.05);
+    const VecX p = past_.eval(0, t);
+    arc += (p - prev).norm();
+    prev = p;
+    if (arc >= 0.25 * static_cast<double>(back.size() + 1)) {
+      back.push_back(p);
+      when.push_back(t);
+    }
+  }
+  // The farthest point a straight rest-to-rest quintic reaches within the limits, free on the
+  // safety map. Quintic p0 + D (10 s^3 - 15 s^4 + 6 s^5), s = t / T: peak |v| = 1.875 D / T,
+  // |a| = 5.7735 D / T^2, |j| = 60 D / T^3 on each axis.
+  const Limits& lim = planner_.dynamics().limits;
+  for (std::size_t k = back.size(); k-- > 0;) {
+    const VecX d = back[k] - p0;
+    double T = 0;
+    for (int i = 0; i < dim_; ++i) {
+      const double di = std::abs(d[i]);
+      if (std::isfinite(lim.vmax)) T = std::max(T, 1.875 * di / lim.vmax);
+      if (std::isfinite(lim.amax)) T = std::max(T, std::sqrt(5.773502691896258 * di / lim.amax));
+      if (std::isfinite(lim.jmax)) T = std::max(T, std::cbrt(60.0 * di / lim.jmax));
+    }
+    T *= 1.01;
+    if (!(T > 0)) continue;
+    PolySegment seg(dim_, 6, T);
+    for (int i = 0; i < dim_; ++i) {
+      seg.coeff(i, 0) = p0[i];
+      seg.coeff(i, 3) = 10 * d[i] / (T * T * T);
+      seg.coeff(i, 4) = -15 * d[i] / (T * T * T * T);
+      seg.coeff(i, 5) = 6 * d[i] / (T * T * T * T * T);
+    }
+    Trajectory traj;
+    traj.append(seg);
+    if (trajectory_free(safe, traj, step)) {
+      target_time = when[k];
+      return traj;
+    }
+  }
+  return {};
 }
 
 double ReplanLoop::budget_scale() const {
@@ -255,16 +311,27 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   }
   const bool blocked = global_.found && global_planner_.blocked(grown, ahead);
   if (!global_.found || blocked || now_ - last_global_ >= cfg_.global.replan_period - 1e-9) {
-    const OccupancyGrid wide =
-        wide_first ? planning_map(known_free, cfg_.robot_radius + cfg_.global.clearance, cfg_.collision) : OccupancyGrid();
+    // Maps from the strictest to `grown`: wide (radius + clearance), then with an unknown
+    // shadow the map whose unknown space next to known obstacles counts as occupied. The
+    // first that has a path gives the fresh one.
+    std::vector<OccupancyGrid> strict;
+    const bool shadow = cfg_.global.unknown_shadow > 0;
+    const OccupancyGrid shadowed = shadow ? shadow_unknown(known_free, cfg_.global.unknown_shadow) : OccupancyGrid();
+    const OccupancyGrid& base = shadow ? shadowed : known_free;
+    if (wide_first) strict.push_back(planning_map(base, cfg_.robot_radius + cfg_.global.clearance, cfg_.collision));
+    if (shadow) strict.push_back(planning_map(base, cfg_.robot_radius, cfg_.collision));
     GlobalPath fresh;
-    bool fresh_wide = false;
-    if (wide_first) {
-      fresh = global_planner_.plan(wide, start_pos, goal_);
-      fresh_wide = fresh.found;
+    const OccupancyGrid* fresh_map = nullptr;  // the strict map the fresh path was found on
+    for (const OccupancyGrid& m : strict) {
+      fresh = global_planner_.plan(m, start_pos, goal_);
+      if (fresh.found) {
+        fresh_map = &m;
+        break;
+      }
     }
     if (!fresh.found) fresh = global_planner_.plan(grown, start_pos, goal_);
-    const bool narrow = wide_first && global_.found && !blocked && fresh_wide && global_planner_.blocked(wide, ahead);
+    // A kept path that a strict map blocks is replaced by the fresh one found on that map.
+    const bool narrow = fresh_map && global_.found && !blocked && global_planner_.blocked(*fresh_map, ahead);
     // Hysteresis: a free path is kept unless the new one is clearly shorter than what is left of it.
     const bool keep = global_.found && !blocked && !narrow && fresh.found &&
                       remaining_length(global_.waypoints, start_pos) <= fresh.length + cfg_.global.switch_margin;
@@ -318,7 +385,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
 
   // The rest of the global path from the robot (a kept path's passed waypoints dropped).
   const std::vector<VecX> path = global_.found ? remaining_path(global_.waypoints, start_pos) : std::vector<VecX>{};
-  const LocalGoal lg = local_goal(path, goal_, planning, cfg_.local_goal_margin, &known);
+  const LocalGoal lg = local_goal(path, goal_, planning, cfg_.local_goal_margin, &known, cfg_.local_goal_max_arc);
   rec.local_goal = lg.found ? lg.position : goal_;
   rec.local_goal_is_mission_goal = lg.mission_goal && !lg.moved;
 
@@ -418,12 +485,31 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
       intent_amax_ = dyn.limits.amax;
       rec.committed = true;
       rec.event = ReplanEvent::committed;
+      stalled_ = 0;
+      retreat_from_ = -1;
     } else {
       rec.event = ReplanEvent::unsafe_commit;
     }
   }
   if (!rec.committed) {
-    // Follow the braking trajectory verified at the previous commit.
+    // A standstill repeats the same query: after retreat_after of them, back up.
+    bool at_rest = true;
+    for (int k = 1; k < order_; ++k)
+      for (int i = 0; i < dim_; ++i) at_rest = at_rest && std::abs(start(k, i)) <= 1e-9;
+    stalled_ = at_rest ? stalled_ + 1 : 0;
+    if (cfg_.retreat_distance > 0 && stalled_ >= cfg_.retreat_after && tail_.duration() <= 1e-12) {
+      // A second retreat in a row continues back along the path flown before the first one
+      // (the path since then is the first retreat itself).
+      double target_time = 0;
+      Trajectory back = retreat(start, retreat_from_ >= 0 ? retreat_from_ : t_c_, safe, step, target_time);
+      if (!back.empty()) {
+        tail_ = std::move(back);
+        rec.retreat = true;
+        stalled_ = 0;
+        retreat_from_ = target_time;
+      }
+    }
+    // Follow the braking trajectory verified at the previous commit (or the retreat).
     const Trajectory piece = pad(tail_, period);
     const Trajectory rest = tail_.slice(period, tail_.duration());
     commit(piece, rest);

@@ -249,6 +249,48 @@ TEST(ReplanLoop, GlobalClearanceAvoidsNarrowGapsWhileAnotherRouteExists) {
   EXPECT_THROW(bad.global.validate(), InvalidArgument);
 }
 
+TEST(ReplanLoop, UnknownShadowKeepsTheGlobalPathOffTheUnseenSideOfObstacles) {
+  // The seen face of an obstacle at x = 10 (y 4..16) with a 1.4 m hole at y = 10, and only
+  // unknown space behind it (x 10.2..13): a sensor saw the face, not what lies behind. With
+  // unknown counted free the global path goes straight through the hole into the unknown
+  // (16 m). With a 1 m shadow the unknown cells next to the face are occupied, so the path
+  // goes around the face's end through known free space; when the face spans the world (no
+  // way around), the plain map's path is used after all.
+  auto hold = [](const PlanRequest& r, int) {
+    PlanResult res;
+    res.status = PlanStatus::solved;
+    PolySegment seg(2, 4, 0.0);
+    for (int i = 0; i < 2; ++i) seg.coeff(i, 0) = r.start(0, i);
+    res.trajectory.append(seg);
+    return res;
+  };
+  auto face = [](bool spans_world) {
+    OccupancyGrid g = known_free(20, 20);
+    for (int y = 0; y < 200; ++y) {
+      const double cy = (y + 0.5) * 0.1;
+      if (!spans_world && (cy < 4 || cy > 16)) continue;
+      for (int x = 98; x < 130; ++x) {
+        if (x < 102 && std::abs(cy - 10) >= 0.7) g.set({x, y, 0}, Cell::occupied);
+        if (x >= 102) g.set({x, y, 0}, Cell::unknown);
+      }
+    }
+    return g;
+  };
+  auto first_length = [&](double shadow, bool spans_world) {
+    MissionConfig cfg = config();
+    cfg.global.unknown_shadow = shadow;
+    ScriptedPlanner planner(hold);
+    ReplanLoop loop(planner, cfg, v2(2, 10), v2(18, 10));
+    return loop.replan(face(spans_world)).global_length;
+  };
+  EXPECT_LT(first_length(0.0, false), 16.5);
+  EXPECT_GT(first_length(1.0, false), 20.0);
+  EXPECT_LT(first_length(1.0, true), 16.5) << "with no other route the plain map's path is used";
+  MissionConfig bad = config();
+  bad.global.unknown_shadow = -0.1;
+  EXPECT_THROW(bad.global.validate(), InvalidArgument);
+}
+
 TEST(ReplanLoop, OnlyThePathAheadOfTheRobotCanBlockTheGlobalPath) {
   // A post appears on the straight global path behind the robot: nothing is replanned (the
   // robot flew past it). The same post ahead of the robot blocks the path: it is replanned.
@@ -411,6 +453,86 @@ TEST(ReplanLoop, PlanHysteresisExtendsTheKeptPlanToAMovedTarget) {
     c.plan_hysteresis = bad;
     EXPECT_THROW(c.validate(2), InvalidArgument) << bad;
   }
+}
+
+}  // namespace
+}  // namespace canopy
+
+namespace canopy {
+namespace {
+
+// Recovery from a standstill: the planner stops answering once the robot is past x = 8. The
+// robot brakes to rest; after retreat_after replans at rest without a plan it backs up along
+// the path it flew, by one straight rest-to-rest move within the limits that is free on the
+// safety map, and comes to rest up to retreat_distance back. A second standstill continues
+// further back along the path flown before the first retreat, not into the pocket again.
+// Without retreat_distance the robot stays where it stopped.
+TEST(ReplanLoop, AStandstillWithoutPlansBacksUpAlongTheFlownPath) {
+  const Dynamics dyn{2, 3, Limits{3.0, 2.0, kInf}};
+  struct Flight {
+    std::vector<double> x_at_retreat;  // robot x when each retreat starts
+    double x_stop = 0, x_end = 0;
+    double vmax = 0, amax = 0;  // of the flown trajectory after the stop
+    bool free = true;           // the whole flight free on the safety map
+  };
+  auto fly = [&](double retreat_distance) {
+    MissionConfig cfg = config();
+    cfg.retreat_distance = retreat_distance;
+    cfg.retreat_after = 3;
+    bool refused = false;
+    ScriptedPlanner planner([&](const PlanRequest& r, int) {
+      refused = refused || r.start.pos()[0] > 8.0;
+      if (refused) {
+        PlanResult res;
+        res.status = PlanStatus::no_path;
+        return res;
+      }
+      return bvp_to_target(r, dyn);
+    });
+    ReplanLoop loop(planner, cfg, v2(2, 10), v2(38, 10));
+    const OccupancyGrid known = known_free();
+    Flight f;
+    double t_stop = -1;
+    for (int k = 0; k < 120; ++k) {
+      const ReplanRecord rec = loop.replan(known);
+      if (rec.retreat) f.x_at_retreat.push_back(rec.start(0, 0));
+      const State& s = rec.start;
+      if (t_stop < 0 && refused && std::abs(s(1, 0)) + std::abs(s(1, 1)) < 1e-9) {
+        t_stop = rec.plan_start;
+        f.x_stop = s(0, 0);
+      }
+    }
+    const Trajectory& past = loop.trajectory();
+    f.x_end = loop.state_at(loop.committed_until()).pos()[0];
+    for (double t = std::max(0.0, t_stop); t < past.duration(); t += 0.01) {
+      const State s = past.state_at(t, 3);
+      for (int i = 0; i < 2; ++i) {
+        f.vmax = std::max(f.vmax, std::abs(s(1, i)));
+        f.amax = std::max(f.amax, std::abs(s(2, i)));
+      }
+      f.free = f.free && std::abs(s(0, 1) - 10) < 1e-6;  // straight back along y = 10
+    }
+    return f;
+  };
+  const Flight none = fly(0.0);
+  EXPECT_TRUE(none.x_at_retreat.empty());
+  EXPECT_NEAR(none.x_end, none.x_stop, 1e-9) << "without a retreat the robot stays put";
+  const Flight back = fly(2.0);
+  ASSERT_GE(back.x_at_retreat.size(), 2u) << "a second standstill retreats again";
+  EXPECT_GT(back.x_stop, 8.0);
+  EXPECT_NEAR(back.x_at_retreat[0], back.x_stop, 1e-9);
+  EXPECT_NEAR(back.x_at_retreat[1], back.x_stop - 2.0, 0.3) << "the first retreat backs up about 2 m";
+  EXPECT_LT(back.x_end, back.x_stop - 3.5) << "the second one continues back, not into the pocket";
+  EXPECT_GT(back.x_end, 2.0 - 1e-9) << "never behind the start of the flight";
+  EXPECT_LE(back.vmax, 3.0 + 1e-9);
+  EXPECT_LE(back.amax, 2.0 + 1e-9);
+  EXPECT_TRUE(back.free);
+  MissionConfig bad = config();
+  bad.retreat_distance = -1;
+  EXPECT_THROW(bad.validate(2), InvalidArgument);
+  bad = config();
+  bad.retreat_after = 0;
+  EXPECT_THROW(bad.validate(2), InvalidArgument);
 }
 
 }  // namespace

@@ -21,7 +21,10 @@ budget_ms: 200
 timing: wall
 robot_radius: 0.3
 window_size: [16, 12]
-global: {resolution: 0.5, algorithm: astar, clearance: 0.2}
+global: {resolution: 0.5, algorithm: astar, clearance: 0.2, unknown_shadow: 0.4}
+local_goal_max_arc: 12
+retreat_distance: 2.5
+retreat_after: 6
 sensor: {range: 8}
 adaptive: {window: 4, easy_margin: 0.2, speedup_progress: 3}
 lazy: true
@@ -42,6 +45,13 @@ world_anchor: true
   EXPECT_EQ(m.sim.mission.global.algorithm, GridSearch::astar);
   EXPECT_DOUBLE_EQ(m.sim.mission.global.clearance, 0.2);
   EXPECT_DOUBLE_EQ(d.sim.mission.global.clearance, 0.0);
+  EXPECT_DOUBLE_EQ(m.sim.mission.global.unknown_shadow, 0.4);
+  EXPECT_DOUBLE_EQ(d.sim.mission.global.unknown_shadow, 0.0);
+  EXPECT_DOUBLE_EQ(m.sim.mission.local_goal_max_arc, 12.0);
+  EXPECT_EQ(d.sim.mission.local_goal_max_arc, kInf);
+  EXPECT_DOUBLE_EQ(m.sim.mission.retreat_distance, 2.5);
+  EXPECT_EQ(m.sim.mission.retreat_after, 6);
+  EXPECT_EQ(d.sim.mission.retreat_distance, 0.0);
   EXPECT_DOUBLE_EQ(m.sim.sensor.range, 8.0);
   EXPECT_EQ(m.planner.adaptive.window, 4);
   EXPECT_EQ(m.planner.adaptive.speedup_progress, 3);
@@ -80,6 +90,10 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("lattices: []\n", "lattices");
   expect_rejected("cost_to_go: sometimes\n", "cost_to_go");
   expect_rejected("global: {clearance: -1}\n", "global.clearance");
+  expect_rejected("global: {unknown_shadow: -0.5}\n", "global.unknown_shadow");
+  expect_rejected("local_goal_max_arc: 0\n", "local_goal_max_arc");
+  expect_rejected("retreat_distance: -1\n", "retreat_distance");
+  expect_rejected("retreat_after: 0\n", "retreat_after");
   expect_rejected("target_offsets: 0.3\n", "target_offsets");
   expect_rejected("adaptive: {speedup_progress: -2}\n", "adaptive.speedup_progress");
   expect_rejected("target_offsets: [0.3, 0]\n", "target_offsets");

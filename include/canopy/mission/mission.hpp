@@ -55,6 +55,9 @@ struct MissionConfig {
   double robot_radius = 0.3;    ///< [m]
   VecX window_size;             ///< local window per axis [m]; empty: 20 m on every axis
   double local_goal_margin = 1.5;     ///< local goal at least this far inside the window, except on its sides on the world's edge [m]
+  /// The local goal lies at most this far along the global path [m] (local_goal's max_arc):
+  /// a path curling back inside the window is not cut short. Infinity: the window alone.
+  double local_goal_max_arc = kInf;
   double local_goal_tolerance = 1.0;  ///< goal ball radius of local plans [m]
   double goal_tolerance = 1.0;        ///< mission success radius [m]
   /// What a local plan is asked to reach (docs/architecture.md, "Local objective").
@@ -95,6 +98,14 @@ struct MissionConfig {
   double progress_window = 2.0;
   double progress_min = 1.0;
   double stop_speed = 0.1;  ///< [m/s]
+  /// Recovery from a standstill: after retreat_after consecutive replans that leave the robot
+  /// at rest without a committed plan (no plan, or an unsafe one: the same query again and
+  /// again, since nothing moves), the robot backs up along the path it flew, up to
+  /// retreat_distance [m], by one straight rest-to-rest move within the planner's limits that
+  /// is free on the safety map (unknown counted occupied). It becomes the braking trajectory
+  /// the loop follows until a new plan is committed. 0: no retreat.
+  double retreat_distance = 0.0;
+  int retreat_after = 4;
   GlobalPlannerOptions global;
   CollisionOptions collision;
   /// Throws InvalidArgument naming the bad field.
@@ -149,6 +160,7 @@ struct ReplanRecord {
   double global_length = kInf;  ///< remaining length of the global path from the robot [m]
   bool no_progress = false;     ///< FlightEvent::no_progress was sent this cycle
   bool kept_plan = false;       ///< the previous plan was kept over the new one (plan_hysteresis)
+  bool retreat = false;         ///< the robot started a retreat along its flown path (retreat_distance)
 };
 
 class ReplanLoop {
@@ -186,6 +198,9 @@ class ReplanLoop {
   void keep_previous_plan(const PlanRequest& req, const OccupancyGrid& planning, double step, PlanResult& res,
                           ReplanRecord& rec) const;
   Trajectory pad(const Trajectory& t, double duration) const;
+  /// The retreat from `start` (at rest at t_c) back along the flown path before time `from`
+  /// on it: empty when none is free; `target_time` = when the flown path passed its end.
+  Trajectory retreat(const State& start, double from, const OccupancyGrid& safe, double step, double& target_time) const;
 
   Planner& planner_;
   MissionConfig cfg_;
@@ -200,6 +215,8 @@ class ReplanLoop {
   GlobalPath global_;
   double last_global_ = -kInf;
   std::uint64_t cycles_ = 0;
+  int stalled_ = 0;  ///< consecutive replans at rest without a committed plan
+  double retreat_from_ = -1;  ///< a retreat continues from this time of the flown path (-1: from t_c)
   double progress_ref_time_ = 0, progress_ref_length_ = kInf;
 };
 

@@ -17,6 +17,9 @@
 ///   robot_radius: 0.25
 ///   window_size: [20, 20]
 ///   local_goal_margin: 1.5
+///   local_goal_max_arc: 15       # m along the global path at most (default: unlimited)
+///   retreat_distance: 3          # back up along the flown path after a standstill (default 0: off)
+///   retreat_after: 4             # ... of this many replans at rest without a plan
 ///   local_goal_tolerance: 1.0
 ///   goal_tolerance: 1.0
 ///   global: {resolution: 0.25, algorithm: jps, replan_period: 1.0}
