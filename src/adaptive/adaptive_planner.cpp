@@ -151,6 +151,8 @@ PlannerSwitch to_switch(const AdaptiveDecision& d) {
 void AdaptivePlanner::on_flight_event(FlightEvent e) {
   if (e == FlightEvent::no_progress) {
     last_ = controller_.no_progress();
+  } else if (e == FlightEvent::detour) {
+    last_ = controller_.detour();
   } else if (e == FlightEvent::progress) {
     const AdaptiveDecision d = controller_.progress();
     if (d.changed()) last_ = d;

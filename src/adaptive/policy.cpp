@@ -28,6 +28,7 @@ const char* to_string(AdaptiveTrigger t) {
     case AdaptiveTrigger::speed_up: return "speed_up";
     case AdaptiveTrigger::blocked: return "blocked";
     case AdaptiveTrigger::no_progress: return "no_progress";
+    case AdaptiveTrigger::detour: return "detour";
   }
   return "?";
 }
@@ -116,20 +117,28 @@ AdaptiveDecision AdaptiveController::update(const PlanOutcome& outcome) {
 }
 
 AdaptiveDecision AdaptiveController::no_progress() {
+  return slow_or_densify(AdaptiveTrigger::no_progress, "no progress along the global path");
+}
+
+AdaptiveDecision AdaptiveController::detour() {
+  return slow_or_densify(AdaptiveTrigger::detour, "the plan detours far beyond the way to its goal");
+}
+
+AdaptiveDecision AdaptiveController::slow_or_densify(AdaptiveTrigger t, const std::string& why) {
   AdaptiveDecision d;
   d.plan_index = plans_;
   d.from_family = d.to_family = family_;
   d.from_level = d.to_level = level_;
   const int f = family_, L = level_;
   if (f + 1 < num_families()) {
-    move(d, f + 1, levels_[f + 1] / 2, AdaptiveTrigger::no_progress,
-         fmt::format("no progress along the global path -> slower family (vmax {:g} m/s, budget x{:g})", vmax_[f + 1],
+    move(d, f + 1, levels_[f + 1] / 2, t,
+         fmt::format("{} -> slower family (vmax {:g} m/s, budget x{:g})", why, vmax_[f + 1],
                      vmax_.front() / vmax_[f + 1]));
     progress_count_ = 0;
   } else if (L + 1 < levels_[f]) {
-    move(d, f, L + 1, AdaptiveTrigger::no_progress, "no progress along the global path -> lower dispersion");
+    move(d, f, L + 1, t, why + " -> lower dispersion");
   } else {
-    move(d, f, L, AdaptiveTrigger::blocked, "no progress along the global path, at the slowest and densest member");
+    move(d, f, L, AdaptiveTrigger::blocked, why + ", at the slowest and densest member");
   }
   easy_streak_ = 0;
   return d;

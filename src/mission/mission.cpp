@@ -78,6 +78,8 @@ void MissionConfig::validate(int dim) const {
   if (!(retreat_distance >= 0) || !std::isfinite(retreat_distance))
     throw InvalidArgument("mission: retreat_distance must be finite and >= 0");
   if (retreat_after < 1) throw InvalidArgument("mission: retreat_after must be >= 1");
+  if (!(detour_ratio == 0 || detour_ratio >= 1) || !std::isfinite(detour_ratio))
+    throw InvalidArgument("mission: detour_ratio must be 0 or >= 1");
   if (budget_ms > replan_period * 1000 + 1e-9)
     throw InvalidArgument("mission: budget_ms must not exceed the replan period (the planning latency)");
   if (window_size.size() != 0) {
@@ -179,6 +181,38 @@ void ReplanLoop::commit(const Trajectory& piece, const Trajectory& tail) {
 }
 
 namespace {
+
+/// Arc length along `path` from its start to its point nearest `p`, plus the distance from
+/// there to p; the straight distance from the start when the path has fewer than 2 points.
+double way_to(const std::vector<VecX>& path, const VecX& from, const VecX& p) {
+  if (path.size() < 2) return (p - from).norm();
+  double best = kInf, way = kInf, arc = 0;
+  for (std::size_t i = 1; i < path.size(); ++i) {
+    const VecX ab = path[i] - path[i - 1];
+    const double len = ab.norm();
+    const double t = len > 0 ? std::clamp((p - path[i - 1]).dot(ab) / (len * len), 0.0, 1.0) : 0.0;
+    const double d = (path[i - 1] + t * ab - p).norm();
+    if (d < best) {
+      best = d;
+      way = arc + t * len + d;
+    }
+    arc += len;
+  }
+  return std::max(way, (p - from).norm());
+}
+
+/// Path length of a trajectory (sampled every 0.05 s).
+double path_length(const Trajectory& t, int order) {
+  double len = 0;
+  VecX prev = t.state_at(0, order).pos();
+  const int n = std::max(1, static_cast<int>(std::ceil(t.duration() / 0.05)));
+  for (int k = 1; k <= n; ++k) {
+    const VecX p = t.state_at(t.duration() * k / n, order).pos();
+    len += (p - prev).norm();
+    prev = p;
+  }
+  return len;
+}
 
 /// The fastest speed along unit direction `u` under per-axis bound `bound`.
 double box_speed(const VecX& u, double bound) {
@@ -487,6 +521,11 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
       rec.event = ReplanEvent::committed;
       stalled_ = 0;
       retreat_from_ = -1;
+      if (cfg_.detour_ratio > 0 &&
+          path_length(plan, order_) > cfg_.detour_ratio * way_to(path, start_pos, rec.local_goal) + 2.0) {
+        rec.detour = true;
+        planner_.on_flight_event(FlightEvent::detour);
+      }
     } else {
       rec.event = ReplanEvent::unsafe_commit;
     }

@@ -25,6 +25,7 @@ const char* to_string(FlightEvent e) {
   switch (e) {
     case FlightEvent::no_progress: return "no_progress";
     case FlightEvent::progress: return "progress";
+    case FlightEvent::detour: return "detour";
   }
   return "?";
 }

@@ -140,6 +140,7 @@ SimResult simulate(const GroundTruth& truth, Planner& planner, const SimConfig& 
     if (!rec.committed) ++r.fallbacks;
     r.full_graph_searches += rec.full_graph;
     r.retreats += rec.retreat;
+    r.detours += rec.detour;
     if (rec.committed) {
       ++r.committed;
       r.kept_plans += rec.kept_plan;
@@ -224,7 +225,7 @@ void write_log_csv(const SimResult& r, const std::string& path) {
   if (d == 3) out << ",local_goal_z";
   out << ",dispersion,vertices,family,level,status,committed,event,planning_ms,wall_ms,budget_ms,collision_checks,"
          "expansions,vmax,amax,period,revealed,decision,online_bvps,generated,no_progress,global_length,bound_tests,"
-         "field_cells,graph_edges,full_graph,kept_plan,retreat\n";
+         "field_cells,graph_edges,full_graph,kept_plan,retreat,detour\n";
   for (const auto& row : r.log) {
     const auto& rec = row.record;
     out << rec.index << ',' << num(rec.time) << ',' << num(rec.plan_start);
@@ -241,7 +242,7 @@ void write_log_csv(const SimResult& r, const std::string& path) {
         << num(rec.period) << ',' << row.revealed << ',' << csv_quote(row.decision) << ',' << rec.online_bvps << ','
         << rec.generated << ',' << (rec.no_progress ? 1 : 0) << ',' << num(rec.global_length) << ',' << rec.bound_tests
         << ',' << rec.field_cells << ',' << rec.plan_graph_edges << ',' << (rec.full_graph ? 1 : 0) << ','
-        << (rec.kept_plan ? 1 : 0) << ',' << (rec.retreat ? 1 : 0) << '\n';
+        << (rec.kept_plan ? 1 : 0) << ',' << (rec.retreat ? 1 : 0) << ',' << (rec.detour ? 1 : 0) << '\n';
   }
 }
 
@@ -288,6 +289,7 @@ std::string summary_json(const SimResult& r, int indent) {
   j["timeouts"] = r.timeouts;
   j["kept_plans"] = r.kept_plans;
   j["retreats"] = r.retreats;
+  j["detours"] = r.detours;
   j["failures"] = r.failures;
   j["fallbacks"] = r.fallbacks;
   j["committed_plans"] = r.committed;

@@ -185,6 +185,22 @@ TEST(AdaptiveController, NoProgressSlowsDownOrDensifies) {
   EXPECT_EQ(c.level(), 2);
 }
 
+TEST(AdaptiveController, ADetourSlowsDownOrDensifiesLikeNoProgress) {
+  AdaptiveController c({3, 3}, {5.0, 2.5});
+  c.reset(0, 0);
+  auto d = c.detour();
+  EXPECT_EQ(d.trigger, AdaptiveTrigger::detour);
+  EXPECT_EQ(c.family(), 1);
+  EXPECT_EQ(c.level(), 1);
+  EXPECT_NE(d.reason.find("detours"), std::string::npos);
+  d = c.detour();  // no slower family: one member denser
+  EXPECT_EQ(d.trigger, AdaptiveTrigger::detour);
+  EXPECT_EQ(c.level(), 2);
+  EXPECT_EQ(c.detour().trigger, AdaptiveTrigger::blocked);
+  EXPECT_EQ(c.level(), 2);
+  EXPECT_STREQ(to_string(AdaptiveTrigger::detour), "detour");
+}
+
 TEST(AdaptiveController, SpeedUpBacksOffWhenTheClutterIsStillThere) {
   AdaptiveParams p;
   p.speedup_streak = 10;
@@ -322,6 +338,7 @@ TEST(AdaptiveController, RandomOutcomesEveryDecisionHasItsCause) {
         break;
       case AdaptiveTrigger::speed_up: EXPECT_EQ(d.to_family, fam - 1); break;
       case AdaptiveTrigger::no_progress: ADD_FAILURE() << "update() never reports no_progress"; break;
+      case AdaptiveTrigger::detour: ADD_FAILURE() << "update() never reports detour"; break;
       case AdaptiveTrigger::blocked:
       case AdaptiveTrigger::none: EXPECT_FALSE(d.changed()); break;
     }

@@ -535,5 +535,49 @@ TEST(ReplanLoop, AStandstillWithoutPlansBacksUpAlongTheFlownPath) {
   EXPECT_THROW(bad.validate(2), InvalidArgument);
 }
 
+// Plan quality: query 2 answers with a plan that goes round three sides of a rectangle (24.5 m
+// of path for the 8.5 m way to its local goal along the straight global path); every other
+// query with the direct BVP. With detour_ratio 2 (threshold 2 x 8.5 + 2 = 19 m) that plan, and
+// only it, is flagged and the planner gets FlightEvent::detour; with 0 nothing is flagged.
+TEST(ReplanLoop, APlanFarLongerThanItsWaySendsDetour) {
+  const Dynamics dyn{2, 3, Limits{3.0, 2.0, kInf}};
+  const BvpSolver solver(dyn, BvpOptions{10, 20});
+  auto run = [&](double ratio) {
+    MissionConfig cfg = config();
+    cfg.detour_ratio = ratio;
+    ScriptedPlanner planner([&](const PlanRequest& r, int q) {
+      if (q != 2) return bvp_to_target(r, dyn);
+      PlanResult res;
+      res.status = PlanStatus::solved;
+      const VecX p = r.start.pos();
+      State from = r.start;
+      for (const VecX& w : {v2(p[0], 18), v2(p[0] + 8.5, 18), v2(p[0] + 8.5, 10)}) {
+        const State to = State::at_rest(w, 3);
+        PolySegment seg;
+        EXPECT_TRUE(solver.solve(from, to, seg).ok());
+        res.trajectory.append(seg);
+        from = to;
+      }
+      return res;
+    });
+    ReplanLoop loop(planner, cfg, v2(2, 10), v2(38, 10));
+    const OccupancyGrid known = known_free();
+    std::vector<int> flagged;
+    for (int k = 0; k < 6; ++k)
+      if (loop.replan(known).detour) flagged.push_back(k);
+    const auto events = std::count(planner.events.begin(), planner.events.end(), FlightEvent::detour);
+    return std::make_pair(flagged, events);
+  };
+  const auto [flagged, events] = run(2.0);
+  EXPECT_EQ(flagged, std::vector<int>{2});
+  EXPECT_EQ(events, 1);
+  const auto [none, none_events] = run(0.0);
+  EXPECT_TRUE(none.empty());
+  EXPECT_EQ(none_events, 0);
+  MissionConfig bad = config();
+  bad.detour_ratio = 0.5;
+  EXPECT_THROW(bad.validate(2), InvalidArgument);
+}
+
 }  // namespace
 }  // namespace canopy

@@ -25,6 +25,7 @@ global: {resolution: 0.5, algorithm: astar, clearance: 0.2, unknown_shadow: 0.4}
 local_goal_max_arc: 12
 retreat_distance: 2.5
 retreat_after: 6
+detour_ratio: 2.5
 sensor: {range: 8}
 adaptive: {window: 4, easy_margin: 0.2, speedup_progress: 3}
 lazy: true
@@ -52,6 +53,8 @@ world_anchor: true
   EXPECT_DOUBLE_EQ(m.sim.mission.retreat_distance, 2.5);
   EXPECT_EQ(m.sim.mission.retreat_after, 6);
   EXPECT_EQ(d.sim.mission.retreat_distance, 0.0);
+  EXPECT_DOUBLE_EQ(m.sim.mission.detour_ratio, 2.5);
+  EXPECT_EQ(d.sim.mission.detour_ratio, 0.0);
   EXPECT_DOUBLE_EQ(m.sim.sensor.range, 8.0);
   EXPECT_EQ(m.planner.adaptive.window, 4);
   EXPECT_EQ(m.planner.adaptive.speedup_progress, 3);
@@ -94,6 +97,7 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("local_goal_max_arc: 0\n", "local_goal_max_arc");
   expect_rejected("retreat_distance: -1\n", "retreat_distance");
   expect_rejected("retreat_after: 0\n", "retreat_after");
+  expect_rejected("detour_ratio: 0.5\n", "detour_ratio");
   expect_rejected("target_offsets: 0.3\n", "target_offsets");
   expect_rejected("adaptive: {speedup_progress: -2}\n", "adaptive.speedup_progress");
   expect_rejected("target_offsets: [0.3, 0]\n", "target_offsets");

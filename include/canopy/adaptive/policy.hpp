@@ -54,7 +54,7 @@ const char* to_string(OutcomeClass c);
 /// Classification used by the triggers (documented at the top of this file).
 OutcomeClass classify(const PlanOutcome& o, double easy_margin);
 
-enum class AdaptiveTrigger : std::uint8_t { none, overrun, failure, easy, slow_down, speed_up, blocked, no_progress };
+enum class AdaptiveTrigger : std::uint8_t { none, overrun, failure, easy, slow_down, speed_up, blocked, no_progress, detour };
 const char* to_string(AdaptiveTrigger t);
 
 struct AdaptiveParams {
@@ -106,6 +106,9 @@ class AdaptiveController {
   /// event): move to the next slower family (its middle member), or one member denser when
   /// there is none; trigger `no_progress`.
   AdaptiveDecision no_progress();
+  /// The last plan detoured far beyond the way to its goal (FlightEvent::detour): the same
+  /// move as no_progress, trigger `detour`.
+  AdaptiveDecision detour();
   /// The robot progressed (FlightEvent::progress): may move back up after a no-progress slow-down.
   AdaptiveDecision progress();
 
@@ -119,6 +122,8 @@ class AdaptiveController {
   bool recent(std::int64_t when) const;
   AdaptiveDecision decide(OutcomeClass last);
   void move(AdaptiveDecision& d, int family, int level, AdaptiveTrigger t, std::string reason);
+  /// The next slower family's middle member, or one member denser (no_progress, detour).
+  AdaptiveDecision slow_or_densify(AdaptiveTrigger t, const std::string& why);
 
   std::vector<int> levels_;
   std::vector<double> vmax_;

@@ -106,6 +106,11 @@ struct MissionConfig {
   /// the loop follows until a new plan is committed. 0: no retreat.
   double retreat_distance = 0.0;
   int retreat_after = 4;
+  /// Plan quality: a committed plan whose path is longer than detour_ratio x the way to its
+  /// local goal along the global path (at least the straight distance) plus 2 m sends the
+  /// planner FlightEvent::detour (an adaptive planner moves to a slower or denser member: a
+  /// graph too coarse for the gaps ahead finds only long ways round). 0: never.
+  double detour_ratio = 0.0;
   GlobalPlannerOptions global;
   CollisionOptions collision;
   /// Throws InvalidArgument naming the bad field.
@@ -161,6 +166,7 @@ struct ReplanRecord {
   bool no_progress = false;     ///< FlightEvent::no_progress was sent this cycle
   bool kept_plan = false;       ///< the previous plan was kept over the new one (plan_hysteresis)
   bool retreat = false;         ///< the robot started a retreat along its flown path (retreat_distance)
+  bool detour = false;          ///< the plan detoured (detour_ratio): FlightEvent::detour was sent
 };
 
 class ReplanLoop {

@@ -160,6 +160,10 @@ enum class FlightEvent : std::uint8_t {
   /// The robot got closer to the mission goal along the global path (by the loop's
   /// progress_min since the last such event).
   progress,
+  /// The plan just committed is far longer than the way to its local goal along the global
+  /// path (MissionConfig::detour_ratio): the graph cannot represent that way, and an adaptive
+  /// planner moves to a slower or denser member.
+  detour,
 };
 const char* to_string(FlightEvent e);
 

@@ -76,6 +76,7 @@ struct SimResult {
   /// against committed plans that are one start connection or one final shot.
   std::uint64_t committed_with_graph_edges = 0, committed = 0;
   std::uint64_t kept_plans = 0;  ///< committed plans that were the previous plan kept (plan_hysteresis)
+  std::uint64_t detours = 0;     ///< committed plans that detoured (MissionConfig::detour_ratio)
   std::uint64_t retreats = 0;    ///< retreats along the flown path (MissionConfig::retreat_distance)
   std::uint64_t full_graph_searches = 0;  ///< replans whose lattice search fell back to the full edge set
   std::uint64_t dispersion_switches = 0, family_switches = 0;
