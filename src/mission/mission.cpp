@@ -80,6 +80,7 @@ void MissionConfig::validate(int dim) const {
   if (retreat_after < 1) throw InvalidArgument("mission: retreat_after must be >= 1");
   if (!(detour_ratio == 0 || detour_ratio >= 1) || !std::isfinite(detour_ratio))
     throw InvalidArgument("mission: detour_ratio must be 0 or >= 1");
+  if (detour_streak < 1) throw InvalidArgument("mission: detour_streak must be >= 1");
   if (budget_ms > replan_period * 1000 + 1e-9)
     throw InvalidArgument("mission: budget_ms must not exceed the replan period (the planning latency)");
   if (window_size.size() != 0) {
@@ -521,9 +522,12 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
       rec.event = ReplanEvent::committed;
       stalled_ = 0;
       retreat_from_ = -1;
-      if (cfg_.detour_ratio > 0 &&
-          path_length(plan, order_) > cfg_.detour_ratio * way_to(path, start_pos, rec.local_goal) + 2.0) {
-        rec.detour = true;
+      rec.detour = cfg_.detour_ratio > 0 &&
+                   path_length(plan, order_) > cfg_.detour_ratio * way_to(path, start_pos, rec.local_goal) + 2.0;
+      detours_ = rec.detour ? detours_ + 1 : 0;
+      if (detours_ >= cfg_.detour_streak) {
+        rec.detour_event = true;
+        detours_ = 0;
         planner_.on_flight_event(FlightEvent::detour);
       }
     } else {

@@ -95,7 +95,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
                 "input_sampling", "lazy", "description", "objective", "cruise_fraction", "target_offsets", "shot_radius",
                 "unfinished_penalty", "plan_hysteresis", "stop_at_goal", "stop_speed", "progress_window", "progress_min",
                 "braking_target", "obstacle_heuristic", "epsilon", "cost_to_go", "world_anchor", "retreat_distance",
-                "retreat_after", "detour_ratio"});
+                "retreat_after", "detour_ratio", "detour_streak"});
   MissionConfig& mc = m.sim.mission;
   PlannerSpec& ps = m.planner;
   if (auto n = root["planner"]) {
@@ -139,6 +139,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
     mc.detour_ratio = r.number(n, "detour_ratio", 0, false);
     if (mc.detour_ratio > 0 && mc.detour_ratio < 1) throw FormatError(source, "detour_ratio", "must be 0 or >= 1");
   }
+  if (auto n = root["detour_streak"]) mc.detour_streak = r.integer(n, "detour_streak", 1);
   if (auto n = root["retreat_after"]) mc.retreat_after = r.integer(n, "retreat_after", 1);
   if (auto n = root["local_goal_max_arc"]) mc.local_goal_max_arc = r.number(n, "local_goal_max_arc", 0);
   if (auto n = root["local_goal_tolerance"]) mc.local_goal_tolerance = r.number(n, "local_goal_tolerance", 0);

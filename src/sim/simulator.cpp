@@ -141,6 +141,7 @@ SimResult simulate(const GroundTruth& truth, Planner& planner, const SimConfig& 
     r.full_graph_searches += rec.full_graph;
     r.retreats += rec.retreat;
     r.detours += rec.detour;
+    r.detour_events += rec.detour_event;
     if (rec.committed) {
       ++r.committed;
       r.kept_plans += rec.kept_plan;
@@ -290,6 +291,7 @@ std::string summary_json(const SimResult& r, int indent) {
   j["kept_plans"] = r.kept_plans;
   j["retreats"] = r.retreats;
   j["detours"] = r.detours;
+  j["detour_events"] = r.detour_events;
   j["failures"] = r.failures;
   j["fallbacks"] = r.fallbacks;
   j["committed_plans"] = r.committed;

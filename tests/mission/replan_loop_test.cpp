@@ -535,18 +535,20 @@ TEST(ReplanLoop, AStandstillWithoutPlansBacksUpAlongTheFlownPath) {
   EXPECT_THROW(bad.validate(2), InvalidArgument);
 }
 
-// Plan quality: query 2 answers with a plan that goes round three sides of a rectangle (24.5 m
-// of path for the 8.5 m way to its local goal along the straight global path); every other
-// query with the direct BVP. With detour_ratio 2 (threshold 2 x 8.5 + 2 = 19 m) that plan, and
-// only it, is flagged and the planner gets FlightEvent::detour; with 0 nothing is flagged.
+// Plan quality: the scripted queries answer with a plan that goes round three sides of a
+// rectangle (24.5 m of path for the 8.5 m way to its local goal along the straight global
+// path), the others with the direct BVP. With detour_ratio 2 (threshold 2 x 8.5 + 2 = 19 m)
+// exactly those plans are flagged; detour_streak of them in a row send FlightEvent::detour;
+// with ratio 0 nothing is flagged.
 TEST(ReplanLoop, APlanFarLongerThanItsWaySendsDetour) {
   const Dynamics dyn{2, 3, Limits{3.0, 2.0, kInf}};
   const BvpSolver solver(dyn, BvpOptions{10, 20});
-  auto run = [&](double ratio) {
+  auto run = [&](double ratio, int streak, int first_detour, int last_detour) {
     MissionConfig cfg = config();
     cfg.detour_ratio = ratio;
+    cfg.detour_streak = streak;
     ScriptedPlanner planner([&](const PlanRequest& r, int q) {
-      if (q != 2) return bvp_to_target(r, dyn);
+      if (q < first_detour || q > last_detour) return bvp_to_target(r, dyn);
       PlanResult res;
       res.status = PlanStatus::solved;
       const VecX p = r.start.pos();
@@ -563,19 +565,34 @@ TEST(ReplanLoop, APlanFarLongerThanItsWaySendsDetour) {
     ReplanLoop loop(planner, cfg, v2(2, 10), v2(38, 10));
     const OccupancyGrid known = known_free();
     std::vector<int> flagged;
-    for (int k = 0; k < 6; ++k)
-      if (loop.replan(known).detour) flagged.push_back(k);
+    auto sent = [&] { return std::count(planner.events.begin(), planner.events.end(), FlightEvent::detour); };
+    for (int k = 0; k < 8; ++k) {
+      const auto before = sent();
+      const ReplanRecord rec = loop.replan(known);
+      if (rec.detour) flagged.push_back(k);
+      EXPECT_EQ(rec.detour_event, sent() > before) << "the event is sent in the cycle that completes the streak";
+    }
     const auto events = std::count(planner.events.begin(), planner.events.end(), FlightEvent::detour);
     return std::make_pair(flagged, events);
   };
-  const auto [flagged, events] = run(2.0);
+  const auto [flagged, events] = run(2.0, 1, 2, 2);
   EXPECT_EQ(flagged, std::vector<int>{2});
   EXPECT_EQ(events, 1);
-  const auto [none, none_events] = run(0.0);
+  const auto [none, none_events] = run(0.0, 1, 2, 2);
   EXPECT_TRUE(none.empty());
   EXPECT_EQ(none_events, 0);
+  // A streak of 3: one detour alone sends nothing; queries 2..7 (six in a row) send two events.
+  const auto [single, single_events] = run(2.0, 3, 2, 2);
+  EXPECT_EQ(single, std::vector<int>{2});
+  EXPECT_EQ(single_events, 0);
+  const auto [six, six_events] = run(2.0, 3, 2, 7);
+  EXPECT_EQ(six.size(), 6u);
+  EXPECT_EQ(six_events, 2);
   MissionConfig bad = config();
   bad.detour_ratio = 0.5;
+  EXPECT_THROW(bad.validate(2), InvalidArgument);
+  bad = config();
+  bad.detour_streak = 0;
   EXPECT_THROW(bad.validate(2), InvalidArgument);
 }
 

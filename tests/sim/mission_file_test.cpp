@@ -26,6 +26,7 @@ local_goal_max_arc: 12
 retreat_distance: 2.5
 retreat_after: 6
 detour_ratio: 2.5
+detour_streak: 4
 sensor: {range: 8}
 adaptive: {window: 4, easy_margin: 0.2, speedup_progress: 3}
 lazy: true
@@ -55,6 +56,7 @@ world_anchor: true
   EXPECT_EQ(d.sim.mission.retreat_distance, 0.0);
   EXPECT_DOUBLE_EQ(m.sim.mission.detour_ratio, 2.5);
   EXPECT_EQ(d.sim.mission.detour_ratio, 0.0);
+  EXPECT_EQ(m.sim.mission.detour_streak, 4);
   EXPECT_DOUBLE_EQ(m.sim.sensor.range, 8.0);
   EXPECT_EQ(m.planner.adaptive.window, 4);
   EXPECT_EQ(m.planner.adaptive.speedup_progress, 3);

@@ -107,10 +107,12 @@ struct MissionConfig {
   double retreat_distance = 0.0;
   int retreat_after = 4;
   /// Plan quality: a committed plan whose path is longer than detour_ratio x the way to its
-  /// local goal along the global path (at least the straight distance) plus 2 m sends the
-  /// planner FlightEvent::detour (an adaptive planner moves to a slower or denser member: a
-  /// graph too coarse for the gaps ahead finds only long ways round). 0: never.
+  /// local goal along the global path (at least the straight distance) plus 2 m is a detour;
+  /// detour_streak of them in a row send the planner FlightEvent::detour (an adaptive planner
+  /// moves to a slower or denser member: a graph too coarse for the gaps ahead finds only long
+  /// ways round, while one long plan at speed is often the cheaper way). 0: never.
   double detour_ratio = 0.0;
+  int detour_streak = 3;
   GlobalPlannerOptions global;
   CollisionOptions collision;
   /// Throws InvalidArgument naming the bad field.
@@ -166,7 +168,8 @@ struct ReplanRecord {
   bool no_progress = false;     ///< FlightEvent::no_progress was sent this cycle
   bool kept_plan = false;       ///< the previous plan was kept over the new one (plan_hysteresis)
   bool retreat = false;         ///< the robot started a retreat along its flown path (retreat_distance)
-  bool detour = false;          ///< the plan detoured (detour_ratio): FlightEvent::detour was sent
+  bool detour = false;          ///< the committed plan is a detour (detour_ratio)
+  bool detour_event = false;    ///< ... the detour_streak-th in a row: FlightEvent::detour was sent
 };
 
 class ReplanLoop {
@@ -222,6 +225,7 @@ class ReplanLoop {
   double last_global_ = -kInf;
   std::uint64_t cycles_ = 0;
   int stalled_ = 0;  ///< consecutive replans at rest without a committed plan
+  int detours_ = 0;  ///< consecutive committed plans that detoured
   double retreat_from_ = -1;  ///< a retreat continues from this time of the flown path (-1: from t_c)
   double progress_ref_time_ = 0, progress_ref_length_ = kInf;
 };

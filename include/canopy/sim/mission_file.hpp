@@ -20,7 +20,8 @@
 ///   local_goal_max_arc: 15       # m along the global path at most (default: unlimited)
 ///   retreat_distance: 3          # back up along the flown path after a standstill (default 0: off)
 ///   retreat_after: 4             # ... of this many replans at rest without a plan
-///   detour_ratio: 2              # a plan this many times longer than its way sends FlightEvent::detour (default 0: off)
+///   detour_ratio: 2              # a plan this many times longer than its way (+ 2 m) is a detour (default 0: off)
+///   detour_streak: 3             # ... this many in a row send FlightEvent::detour
 ///   local_goal_tolerance: 1.0
 ///   goal_tolerance: 1.0
 ///   global: {resolution: 0.25, algorithm: jps, replan_period: 1.0}

@@ -77,6 +77,7 @@ struct SimResult {
   std::uint64_t committed_with_graph_edges = 0, committed = 0;
   std::uint64_t kept_plans = 0;  ///< committed plans that were the previous plan kept (plan_hysteresis)
   std::uint64_t detours = 0;     ///< committed plans that detoured (MissionConfig::detour_ratio)
+  std::uint64_t detour_events = 0;  ///< FlightEvent::detour sent (detour_streak detours in a row)
   std::uint64_t retreats = 0;    ///< retreats along the flown path (MissionConfig::retreat_distance)
   std::uint64_t full_graph_searches = 0;  ///< replans whose lattice search fell back to the full edge set
   std::uint64_t dispersion_switches = 0, family_switches = 0;
