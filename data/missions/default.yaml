@@ -30,6 +30,14 @@ progress_min: 1.0
 # vertices, so the rest of the last plan stays a path and plans agree (docs/architecture.md,
 # "Where the lattice lies").
 world_anchor: true
+# A streak of 3 plans each longer than 2x their way to the local goal (+ 2 m) sends the adaptive
+# planner to a slower or denser member (a fast graph too coarse for the gaps ahead answers with
+# ways round); after 4 replans at rest without a plan the robot backs up to 3 m along the path it
+# flew (docs/architecture.md, "Local objective, arrival, progress").
+detour_ratio: 2
+detour_streak: 3
+retreat_distance: 3
+retreat_after: 4
 global: {resolution: 0.25, algorithm: jps, replan_period: 1.0, switch_margin: 1.0}
 sensor: {range: 10}
 map_resolution: 0.1

@@ -28,6 +28,11 @@ progress_window: 2.0
 progress_min: 1.0
 # The lattice fixed in the world (docs/architecture.md, "Where the lattice lies").
 world_anchor: true
+# Detour streaks and the retreat from a standstill, as in default.yaml (neutral on the 3D suite).
+detour_ratio: 2
+detour_streak: 3
+retreat_distance: 3
+retreat_after: 4
 global: {resolution: 0.25, algorithm: astar, replan_period: 1.0, switch_margin: 1.0}
 sensor: {range: 10, rays_3d: 20000}
 # 0.2 m cells: a 12 x 12 x 6 m window is 108 000 cells, rebuilt (inflated, clearance field) every cycle.
