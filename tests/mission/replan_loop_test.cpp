@@ -473,7 +473,7 @@ TEST(ReplanLoop, AStandstillWithoutPlansBacksUpAlongTheFlownPath) {
     std::vector<double> x_at_retreat;  // robot x when each retreat starts
     double x_stop = 0, x_end = 0;
     double vmax = 0, amax = 0;  // of the flown trajectory after the stop
-    bool free = true;           // the whole flight free on the safety map
+    bool on_line = true;        // the flight after the stop stays on the line y = 10
   };
   auto fly = [&](double retreat_distance) {
     MissionConfig cfg = config();
@@ -510,7 +510,7 @@ TEST(ReplanLoop, AStandstillWithoutPlansBacksUpAlongTheFlownPath) {
         f.vmax = std::max(f.vmax, std::abs(s(1, i)));
         f.amax = std::max(f.amax, std::abs(s(2, i)));
       }
-      f.free = f.free && std::abs(s(0, 1) - 10) < 1e-6;  // straight back along y = 10
+      f.on_line = f.on_line && std::abs(s(0, 1) - 10) < 1e-6;  // straight back along the flown path
     }
     return f;
   };
@@ -526,7 +526,7 @@ TEST(ReplanLoop, AStandstillWithoutPlansBacksUpAlongTheFlownPath) {
   EXPECT_GT(back.x_end, 2.0 - 1e-9) << "never behind the start of the flight";
   EXPECT_LE(back.vmax, 3.0 + 1e-9);
   EXPECT_LE(back.amax, 2.0 + 1e-9);
-  EXPECT_TRUE(back.free);
+  EXPECT_TRUE(back.on_line);
   MissionConfig bad = config();
   bad.retreat_distance = -1;
   EXPECT_THROW(bad.validate(2), InvalidArgument);
