@@ -70,6 +70,20 @@ PolySegment shift_segment(const PolySegment& s, double shift, double new_duratio
   return out;
 }
 
+double Trajectory::path_length(double step) const {
+  if (segments_.empty()) return 0;
+  const double T = duration();
+  const int n = std::max(2, static_cast<int>(T / step));
+  double len = 0;
+  VecX prev = eval(0, 0);
+  for (int i = 1; i <= n; ++i) {
+    const VecX q = eval(0, T * i / n);
+    len += (q - prev).norm();
+    prev = q;
+  }
+  return len;
+}
+
 double Trajectory::effort(int k) const {
   // 8-point Gauss-Legendre on [-1, 1]: exact for polynomials of degree <= 15.
   static constexpr double x[4] = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267, 0.9602898564975363};

@@ -31,19 +31,6 @@ std::string lattice_path(const DispersionSweepParams& p) {
   return p.lattice.empty() ? data_file("lattices/fig2.yaml").string() : p.lattice;
 }
 
-double path_length(const Trajectory& t) {
-  const double T = t.duration();
-  const int n = std::max(2, static_cast<int>(T / 0.01));
-  double len = 0;
-  VecX prev = t.eval(0, 0);
-  for (int i = 1; i <= n; ++i) {
-    const VecX q = t.eval(0, T * i / n);
-    len += (q - prev).norm();
-    prev = q;
-  }
-  return len;
-}
-
 /// The independent check of an accepted plan on the raw map.
 void verify(const Trajectory& plan, const OccupancyGrid& raw, const PlanRequest& req, const DispersionSweepParams& p,
             const Dynamics& dyn, DispersionRun& run) {
@@ -154,7 +141,7 @@ DispersionSweepResult run_dispersion_sweep(const DispersionSweepParams& p, Latti
           if (!plan.solved()) continue;
           r.cost = plan.cost;
           r.duration = plan.trajectory.duration();
-          r.path_length = path_length(plan.trajectory);
+          r.path_length = plan.trajectory.path_length(0.01);
           verify(plan.trajectory, raw, req, p, res.dynamics, r);
           if (m == 0) {
             const int n = std::max(2, static_cast<int>(r.duration / 0.05));

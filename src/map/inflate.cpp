@@ -161,25 +161,6 @@ OccupancyGrid inflate(const OccupancyGrid& grid, double radius) {
   return out;
 }
 
-OccupancyGrid shadow_unknown(const OccupancyGrid& grid, double distance) {
-  if (!(distance >= 0) || !std::isfinite(distance))
-    throw InvalidArgument(fmt::format("shadow distance must be finite and >= 0, got {}", distance));
-  OccupancyGrid out = grid;
-  if (distance == 0 || grid.num_cells() == 0) return out;
-  const auto occupied = static_cast<std::uint8_t>(Cell::occupied);
-  const auto unknown = static_cast<std::uint8_t>(Cell::unknown);
-  const auto& in = grid.cells();
-  std::vector<std::uint8_t> mark(in.size());
-  for (std::size_t i = 0; i < in.size(); ++i) mark[i] = in[i] == occupied;
-  const std::vector<double> occ = squared_gap(std::move(mark), grid.size());
-  const double d_cells = distance / grid.resolution();
-  const double threshold = d_cells * d_cells * (1 + 1e-9);
-  auto& cells = out.cells();
-  for (std::size_t i = 0; i < in.size(); ++i)
-    if (in[i] == unknown && occ[i] < threshold) cells[i] = occupied;
-  return out;
-}
-
 std::vector<double> clearance_map(const OccupancyGrid& grid) {
   const std::size_t n = grid.num_cells();
   std::vector<std::uint8_t> mark(n);

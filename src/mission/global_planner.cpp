@@ -313,8 +313,6 @@ void GlobalPlannerOptions::validate() const {
     throw InvalidArgument("global planner: switch_margin must be finite and >= 0");
   if (!(clearance >= 0) || !std::isfinite(clearance))
     throw InvalidArgument("global planner: clearance must be finite and >= 0");
-  if (!(unknown_shadow >= 0) || !std::isfinite(unknown_shadow))
-    throw InvalidArgument("global planner: unknown_shadow must be finite and >= 0");
 }
 
 GlobalPlanner::GlobalPlanner(GlobalPlannerOptions options) : opt_(options) { opt_.validate(); }

@@ -48,8 +48,7 @@ bool inside(const VecX& p, const VecX& lo, const VecX& hi) {
 }  // namespace
 
 LocalGoal local_goal(const std::vector<VecX>& global_path, const VecX& mission_goal, const OccupancyGrid& map,
-                     double margin, const OccupancyGrid* world, double max_arc) {
-  if (!(max_arc > 0)) throw InvalidArgument("local_goal: max_arc must be positive");
+                     double margin, const OccupancyGrid* world) {
   LocalGoal out;
   const int d = map.dim();
   VecX lo = map.origin(), hi = map.upper();
@@ -75,31 +74,24 @@ LocalGoal local_goal(const std::vector<VecX>& global_path, const VecX& mission_g
   // of the world, where the window is clipped) is skipped, not taken as the goal: clamping
   // the robot's own position into the box made the goal a step away from the robot, and the
   // robot held still there until the stuck timer.
-  // A path that curls back inside the box (a detour around a blocked gap) is cut at arc
-  // length max_arc: past it the local planner would cut the loop short, straight into the
-  // gap the global planner has just routed around.
   bool entered = inside(path.front(), lo, hi);
-  double arc = 0;
   for (std::size_t i = 1; i < path.size(); ++i) {
     const VecX a = path[i - 1], b = path[i];
-    const double len = (b - a).norm();
-    const bool b_inside = inside(b, lo, hi);
-    const double t_arc = len > 0 ? (max_arc - arc) / len : kInf;  // where the arc cap falls on a-b
-    arc += len;
-    if (b_inside) entered = true;
-    if (b_inside && t_arc >= 1) continue;
-    if (!entered && t_arc >= 1) continue;  // still in the band before the box
+    if (inside(b, lo, hi)) {
+      entered = true;
+      continue;
+    }
+    if (!entered) continue;  // still in the band before the box
     // a is inside (the previous end, or the robot): the last parameter still inside.
     double t_max = 1;
-    if (!b_inside && entered)
-      for (int k = 0; k < d; ++k) {
-        const double dk = b[k] - a[k];
-        if (dk > 0) t_max = std::min(t_max, (hi[k] - a[k]) / dk);
-        if (dk < 0) t_max = std::min(t_max, (lo[k] - a[k]) / dk);
-      }
-    if (!b_inside && !entered) t_max = t_arc;  // outside the box all along: the cap alone
-    target = a + std::clamp(std::min(t_max, t_arc), 0.0, 1.0) * (b - a);
+    for (int k = 0; k < d; ++k) {
+      const double dk = b[k] - a[k];
+      if (dk > 0) t_max = std::min(t_max, (hi[k] - a[k]) / dk);
+      if (dk < 0) t_max = std::min(t_max, (lo[k] - a[k]) / dk);
+    }
+    target = a + std::clamp(t_max, 0.0, 1.0) * (b - a);
     out.mission_goal = false;
+    const double len = (b - a).norm();
     out.tangent = len > 0 ? VecX((b - a) / len) : VecX::Zero(d);
     break;
   }

@@ -7,7 +7,6 @@
 
 #include "canopy/bvp/bvp.hpp"
 #include "canopy/core/error.hpp"
-#include "canopy/map/inflate.hpp"
 #include "canopy/mission/braking.hpp"
 #include "canopy/search/heuristic.hpp"
 #include "canopy/mission/local_window.hpp"
@@ -74,7 +73,6 @@ void MissionConfig::validate(int dim) const {
     throw InvalidArgument("mission: progress_window must be positive and progress_min >= 0");
   if (!(robot_radius >= 0) || !std::isfinite(robot_radius)) throw InvalidArgument("mission: robot_radius must be >= 0");
   if (!(local_goal_margin >= 0)) throw InvalidArgument("mission: local_goal_margin must be >= 0");
-  if (!(local_goal_max_arc > 0)) throw InvalidArgument("mission: local_goal_max_arc must be > 0");
   if (!(retreat_distance >= 0) || !std::isfinite(retreat_distance))
     throw InvalidArgument("mission: retreat_distance must be finite and >= 0");
   if (retreat_after < 1) throw InvalidArgument("mission: retreat_after must be >= 1");
@@ -126,28 +124,12 @@ Trajectory ReplanLoop::retreat(const State& start, double from, const OccupancyG
       when.push_back(t);
     }
   }
-  // The farthest point a straight rest-to-rest quintic reaches within the limits, free on the
-  // safety map. Quintic p0 + D (10 s^3 - 15 s^4 + 6 s^5), s = t / T: peak |v| = 1.875 D / T,
-  // |a| = 5.7735 D / T^2, |j| = 60 D / T^3 on each axis.
-  const Limits& lim = planner_.dynamics().limits;
+  // The farthest such point the planner's rest-to-rest BVP reaches (a straight line: every axis
+  // is the same polynomial scaled, within the current limits) free on the safety map.
+  const BvpSolver solver(planner_.dynamics(), BvpOptions{planner_.rho()});
   for (std::size_t k = back.size(); k-- > 0;) {
-    const VecX d = back[k] - p0;
-    double T = 0;
-    for (int i = 0; i < dim_; ++i) {
-      const double di = std::abs(d[i]);
-      if (std::isfinite(lim.vmax)) T = std::max(T, 1.875 * di / lim.vmax);
-      if (std::isfinite(lim.amax)) T = std::max(T, std::sqrt(5.773502691896258 * di / lim.amax));
-      if (std::isfinite(lim.jmax)) T = std::max(T, std::cbrt(60.0 * di / lim.jmax));
-    }
-    T *= 1.01;
-    if (!(T > 0)) continue;
-    PolySegment seg(dim_, 6, T);
-    for (int i = 0; i < dim_; ++i) {
-      seg.coeff(i, 0) = p0[i];
-      seg.coeff(i, 3) = 10 * d[i] / (T * T * T);
-      seg.coeff(i, 4) = -15 * d[i] / (T * T * T * T);
-      seg.coeff(i, 5) = 6 * d[i] / (T * T * T * T * T);
-    }
+    PolySegment seg;
+    if (!solver.solve(start, State::at_rest(back[k], order_), seg).ok()) continue;
     Trajectory traj;
     traj.append(seg);
     if (trajectory_free(safe, traj, step)) {
@@ -200,19 +182,6 @@ double way_to(const std::vector<VecX>& path, const VecX& from, const VecX& p) {
     arc += len;
   }
   return std::max(way, (p - from).norm());
-}
-
-/// Path length of a trajectory (sampled every 0.05 s).
-double path_length(const Trajectory& t, int order) {
-  double len = 0;
-  VecX prev = t.state_at(0, order).pos();
-  const int n = std::max(1, static_cast<int>(std::ceil(t.duration() / 0.05)));
-  for (int k = 1; k <= n; ++k) {
-    const VecX p = t.state_at(t.duration() * k / n, order).pos();
-    len += (p - prev).norm();
-    prev = p;
-  }
-  return len;
 }
 
 /// The fastest speed along unit direction `u` under per-axis bound `bound`.
@@ -346,27 +315,16 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   }
   const bool blocked = global_.found && global_planner_.blocked(grown, ahead);
   if (!global_.found || blocked || now_ - last_global_ >= cfg_.global.replan_period - 1e-9) {
-    // Maps from the strictest to `grown`: wide (radius + clearance), then with an unknown
-    // shadow the map whose unknown space next to known obstacles counts as occupied. The
-    // first that has a path gives the fresh one.
-    std::vector<OccupancyGrid> strict;
-    const bool shadow = cfg_.global.unknown_shadow > 0;
-    const OccupancyGrid shadowed = shadow ? shadow_unknown(known_free, cfg_.global.unknown_shadow) : OccupancyGrid();
-    const OccupancyGrid& base = shadow ? shadowed : known_free;
-    if (wide_first) strict.push_back(planning_map(base, cfg_.robot_radius + cfg_.global.clearance, cfg_.collision));
-    if (shadow) strict.push_back(planning_map(base, cfg_.robot_radius, cfg_.collision));
+    const OccupancyGrid wide =
+        wide_first ? planning_map(known_free, cfg_.robot_radius + cfg_.global.clearance, cfg_.collision) : OccupancyGrid();
     GlobalPath fresh;
-    const OccupancyGrid* fresh_map = nullptr;  // the strict map the fresh path was found on
-    for (const OccupancyGrid& m : strict) {
-      fresh = global_planner_.plan(m, start_pos, goal_);
-      if (fresh.found) {
-        fresh_map = &m;
-        break;
-      }
+    bool fresh_wide = false;
+    if (wide_first) {
+      fresh = global_planner_.plan(wide, start_pos, goal_);
+      fresh_wide = fresh.found;
     }
     if (!fresh.found) fresh = global_planner_.plan(grown, start_pos, goal_);
-    // A kept path that a strict map blocks is replaced by the fresh one found on that map.
-    const bool narrow = fresh_map && global_.found && !blocked && global_planner_.blocked(*fresh_map, ahead);
+    const bool narrow = wide_first && global_.found && !blocked && fresh_wide && global_planner_.blocked(wide, ahead);
     // Hysteresis: a free path is kept unless the new one is clearly shorter than what is left of it.
     const bool keep = global_.found && !blocked && !narrow && fresh.found &&
                       remaining_length(global_.waypoints, start_pos) <= fresh.length + cfg_.global.switch_margin;
@@ -420,7 +378,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
 
   // The rest of the global path from the robot (a kept path's passed waypoints dropped).
   const std::vector<VecX> path = global_.found ? remaining_path(global_.waypoints, start_pos) : std::vector<VecX>{};
-  const LocalGoal lg = local_goal(path, goal_, planning, cfg_.local_goal_margin, &known, cfg_.local_goal_max_arc);
+  const LocalGoal lg = local_goal(path, goal_, planning, cfg_.local_goal_margin, &known);
   rec.local_goal = lg.found ? lg.position : goal_;
   rec.local_goal_is_mission_goal = lg.mission_goal && !lg.moved;
 
@@ -523,7 +481,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
       stalled_ = 0;
       retreat_from_ = -1;
       rec.detour = cfg_.detour_ratio > 0 &&
-                   path_length(plan, order_) > cfg_.detour_ratio * way_to(path, start_pos, rec.local_goal) + 2.0;
+                   plan.path_length(0.05) > cfg_.detour_ratio * way_to(path, start_pos, rec.local_goal) + 2.0;
       detours_ = rec.detour ? detours_ + 1 : 0;
       if (detours_ >= cfg_.detour_streak) {
         rec.detour_event = true;
@@ -536,9 +494,7 @@ ReplanRecord ReplanLoop::replan(const OccupancyGrid& known) {
   }
   if (!rec.committed) {
     // A standstill repeats the same query: after retreat_after of them, back up.
-    bool at_rest = true;
-    for (int k = 1; k < order_; ++k)
-      for (int i = 0; i < dim_; ++i) at_rest = at_rest && std::abs(start(k, i)) <= 1e-9;
+    const bool at_rest = start.max_abs_diff(State::at_rest(start.pos(), order_)) <= 1e-9;
     stalled_ = at_rest ? stalled_ + 1 : 0;
     if (cfg_.retreat_distance > 0 && stalled_ >= cfg_.retreat_after && tail_.duration() <= 1e-12) {
       // A second retreat in a row continues back along the path flown before the first one

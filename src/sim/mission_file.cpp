@@ -90,7 +90,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   const Reader r{source};
   r.check_keys(root, "",
                {"planner", "lattices", "vertices", "replan_period", "budget_ms", "timing", "ms_per_check", "checks_per_bvp", "checks_per_generated", "checks_per_bound",
-                "robot_radius", "window_size", "local_goal_margin", "local_goal_max_arc", "local_goal_tolerance", "goal_tolerance", "global",
+                "robot_radius", "window_size", "local_goal_margin", "local_goal_tolerance", "goal_tolerance", "global",
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
                 "input_sampling", "lazy", "description", "objective", "cruise_fraction", "target_offsets", "shot_radius",
                 "unfinished_penalty", "plan_hysteresis", "stop_at_goal", "stop_speed", "progress_window", "progress_min",
@@ -141,7 +141,6 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
   }
   if (auto n = root["detour_streak"]) mc.detour_streak = r.integer(n, "detour_streak", 1);
   if (auto n = root["retreat_after"]) mc.retreat_after = r.integer(n, "retreat_after", 1);
-  if (auto n = root["local_goal_max_arc"]) mc.local_goal_max_arc = r.number(n, "local_goal_max_arc", 0);
   if (auto n = root["local_goal_tolerance"]) mc.local_goal_tolerance = r.number(n, "local_goal_tolerance", 0);
   if (auto n = root["goal_tolerance"]) mc.goal_tolerance = r.number(n, "goal_tolerance", 0);
   if (auto n = root["objective"]) {
@@ -188,10 +187,9 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
     }
   }
   if (auto g = root["global"]) {
-    r.check_keys(g, "global", {"resolution", "algorithm", "replan_period", "switch_margin", "clearance", "unknown_shadow"});
+    r.check_keys(g, "global", {"resolution", "algorithm", "replan_period", "switch_margin", "clearance"});
     if (auto n = g["switch_margin"]) mc.global.switch_margin = r.number(n, "global.switch_margin", 0, false);
     if (auto n = g["clearance"]) mc.global.clearance = r.number(n, "global.clearance", 0, false);
-    if (auto n = g["unknown_shadow"]) mc.global.unknown_shadow = r.number(n, "global.unknown_shadow", 0, false);
     if (auto n = g["resolution"]) mc.global.resolution = r.number(n, "global.resolution", 0);
     if (auto n = g["replan_period"]) mc.global.replan_period = r.number(n, "global.replan_period", 0);
     if (auto n = g["algorithm"]) {

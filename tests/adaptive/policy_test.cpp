@@ -170,34 +170,27 @@ TEST(AdaptiveController, SlowerFamilyWhenNoDispersionServes) {
   }
 }
 
-TEST(AdaptiveController, NoProgressSlowsDownOrDensifies) {
-  AdaptiveController c({3, 3}, {5.0, 2.5});
-  c.reset(0, 0);
-  auto d = c.no_progress();
-  EXPECT_EQ(d.trigger, AdaptiveTrigger::no_progress);
-  EXPECT_EQ(c.family(), 1);
-  EXPECT_EQ(c.level(), 1);
-  d = c.no_progress();  // no slower family: one member denser
-  EXPECT_EQ(d.trigger, AdaptiveTrigger::no_progress);
-  EXPECT_EQ(c.family(), 1);
-  EXPECT_EQ(c.level(), 2);
-  EXPECT_EQ(c.no_progress().trigger, AdaptiveTrigger::blocked);
-  EXPECT_EQ(c.level(), 2);
-}
-
-TEST(AdaptiveController, ADetourSlowsDownOrDensifiesLikeNoProgress) {
-  AdaptiveController c({3, 3}, {5.0, 2.5});
-  c.reset(0, 0);
-  auto d = c.detour();
-  EXPECT_EQ(d.trigger, AdaptiveTrigger::detour);
-  EXPECT_EQ(c.family(), 1);
-  EXPECT_EQ(c.level(), 1);
-  EXPECT_NE(d.reason.find("detours"), std::string::npos);
-  d = c.detour();  // no slower family: one member denser
-  EXPECT_EQ(d.trigger, AdaptiveTrigger::detour);
-  EXPECT_EQ(c.level(), 2);
-  EXPECT_EQ(c.detour().trigger, AdaptiveTrigger::blocked);
-  EXPECT_EQ(c.level(), 2);
+// No progress and a detour streak make the same move: the next slower family's middle
+// member, then one member denser, then blocked at the slowest and densest.
+TEST(AdaptiveController, NoProgressAndDetoursSlowDownOrDensify) {
+  using Event = AdaptiveDecision (AdaptiveController::*)();
+  for (const auto& [event, trigger] : {std::pair<Event, AdaptiveTrigger>{&AdaptiveController::no_progress, AdaptiveTrigger::no_progress},
+                                       std::pair<Event, AdaptiveTrigger>{&AdaptiveController::detour, AdaptiveTrigger::detour}}) {
+    SCOPED_TRACE(to_string(trigger));
+    AdaptiveController c({3, 3}, {5.0, 2.5});
+    c.reset(0, 0);
+    auto d = (c.*event)();
+    EXPECT_EQ(d.trigger, trigger);
+    EXPECT_EQ(c.family(), 1);
+    EXPECT_EQ(c.level(), 1);
+    EXPECT_NE(d.reason.find("slower family"), std::string::npos);
+    d = (c.*event)();  // no slower family: one member denser
+    EXPECT_EQ(d.trigger, trigger);
+    EXPECT_EQ(c.family(), 1);
+    EXPECT_EQ(c.level(), 2);
+    EXPECT_EQ((c.*event)().trigger, AdaptiveTrigger::blocked);
+    EXPECT_EQ(c.level(), 2);
+  }
   EXPECT_STREQ(to_string(AdaptiveTrigger::detour), "detour");
 }
 

@@ -122,6 +122,29 @@ TEST(Trajectory, ContinuityAndSlicing) {
   EXPECT_TRUE(part.is_continuous(2));
 }
 
+// Path length: exact on a straight run (x = t^2 then x = 1 + 2t: 3 m in x), and a quarter
+// circle of radius 2 approaches pi, and coarse steps cut its corners.
+TEST(Trajectory, PathLength) {
+  PolySegment a(2, 3, 1.0);
+  a.coeff(0, 2) = 1.0;
+  PolySegment b(2, 3, 1.0);
+  b.coeff(0, 0) = 1.0;
+  b.coeff(0, 1) = 2.0;
+  EXPECT_NEAR(Trajectory({a, b}).path_length(0.1), 3.0, 1e-12);
+  EXPECT_EQ(Trajectory().path_length(0.1), 0.0);
+  // (2 cos s, 2 sin s) for s in [0, pi/2], by its Taylor polynomials (8 coefficients).
+  PolySegment arc(2, 8, M_PI / 2);
+  const double f[8] = {1, 1, 2, 6, 24, 120, 720, 5040};
+  for (int k = 0; k < 8; ++k) {
+    const double c = (k % 4 == 0 ? 1 : k % 4 == 2 ? -1 : 0) / f[k], sn = (k % 4 == 1 ? 1 : k % 4 == 3 ? -1 : 0) / f[k];
+    arc.coeff(0, k) = 2 * c;
+    arc.coeff(1, k) = 2 * sn;
+  }
+  const double len = Trajectory({arc}).path_length(0.001);
+  EXPECT_NEAR(len, M_PI, 5e-3);  // the Taylor polynomials' own error is about 2e-3 at pi/2
+  EXPECT_LT(Trajectory({arc}).path_length(M_PI / 4), len);  // two chords: shorter
+}
+
 TEST(State, ConstructionLimitsAndErrors) {
   State s(3, 3);
   s.vel() << 1, -2, 0.5;

@@ -83,41 +83,6 @@ TEST(Inflate, MatchesBruteForceOnRandomGrids) {
   EXPECT_GT(checked, 10000);
 }
 
-// shadow_unknown: exactly the unknown cells within the distance of an occupied cell turn
-// occupied; free and occupied cells never change; the policy does not matter.
-TEST(ShadowUnknown, MatchesBruteForceOnRandomGrids) {
-  std::mt19937_64 rng(20261224);
-  int shadowed = 0, kept_unknown = 0;
-  for (int trial = 0; trial < 200; ++trial) {
-    const int dim = trial % 3 == 2 ? 3 : 2;
-    OccupancyGrid g = random_grid(rng, dim, std::uniform_real_distribution<double>(0, 0.1)(rng),
-                                  std::uniform_real_distribution<double>(0.2, 0.6)(rng));
-    g.policy().unknown_is_occupied = trial % 2 == 0;
-    g.policy().outside_is_occupied = trial % 4 < 2;
-    const double distance = std::uniform_real_distribution<double>(0.01, 4.0)(rng) * g.resolution();
-    const OccupancyGrid s = shadow_unknown(g, distance);
-    ASSERT_EQ(s.size(), g.size());
-    for (std::size_t i = 0; i < g.num_cells(); ++i) {
-      const CellIndex c = g.unlinear(i);
-      if (g.at(c) != Cell::unknown) {
-        ASSERT_EQ(s.at(c), g.at(c));
-        continue;
-      }
-      bool near = false;
-      for (std::size_t j = 0; j < g.num_cells() && !near; ++j)
-        near = g.at(g.unlinear(j)) == Cell::occupied && cell_gap(c, g.unlinear(j), dim, g.resolution()) < distance;
-      ASSERT_EQ(s.at(c), near ? Cell::occupied : Cell::unknown) << "trial " << trial << " distance " << distance;
-      (near ? shadowed : kept_unknown)++;
-    }
-  }
-  EXPECT_GT(shadowed, 1000);
-  EXPECT_GT(kept_unknown, 1000);
-  const OccupancyGrid g(2, VecX::Zero(2), 0.1, {4, 4, 1}, Cell::unknown);
-  EXPECT_EQ(shadow_unknown(g, 0.0).cells(), g.cells());
-  EXPECT_THROW(shadow_unknown(g, -0.1), InvalidArgument);
-  EXPECT_THROW(shadow_unknown(g, kInf), InvalidArgument);
-}
-
 TEST(Inflate, PointQueryIsConservativeForDiscs) {
   // Any point of a free inflated cell has a disc of `radius` clear of occupied cells.
   std::mt19937_64 rng(7);

@@ -60,33 +60,3 @@ TEST(LocalGoal, NoMarginOnASideOnTheWorldsEdge) {
   ASSERT_TRUE(without.found);
   EXPECT_LT((without.position - v2(10, 2)).norm(), 1.0);
 }
-
-// A global path that curls back inside the window (a detour around a gap found blocked):
-// with max_arc the local goal is the point that far along it, with the path's direction
-// there, not the far end of the loop, which the local planner would reach by cutting through
-// the blocked gap. A straight path leaves the window before the cap and is unaffected.
-TEST(LocalGoal, MaxArcCutsAPathThatCurlsBackInsideTheWindow) {
-  const OccupancyGrid window(2, v2(0, 0), 0.1, {200, 200, 1});  // 20 m x 20 m, free
-  // From the robot at (10, 10) back west 6 m, north 6 m, then east out of the window.
-  const std::vector<VecX> loop = {v2(10, 10), v2(4, 10), v2(4, 16), v2(30, 16)};
-  const LocalGoal far = local_goal(loop, v2(30, 16), window, 1.5);
-  ASSERT_TRUE(far.found);
-  EXPECT_NEAR((far.position - v2(18.5, 16)).norm(), 0.0, 1e-9);  // the loop's far end
-  const LocalGoal cut = local_goal(loop, v2(30, 16), window, 1.5, nullptr, 9.0);
-  ASSERT_TRUE(cut.found);
-  EXPECT_FALSE(cut.mission_goal);
-  EXPECT_NEAR((cut.position - v2(4, 13)).norm(), 0.0, 1e-9);  // 6 m west + 3 m north
-  EXPECT_NEAR((cut.tangent - v2(0, 1)).norm(), 0.0, 1e-9);
-  // Cut on the first segment.
-  const LocalGoal early = local_goal(loop, v2(30, 16), window, 1.5, nullptr, 2.5);
-  EXPECT_NEAR((early.position - v2(7.5, 10)).norm(), 0.0, 1e-9);
-  EXPECT_NEAR((early.tangent - v2(-1, 0)).norm(), 0.0, 1e-9);
-  // A straight path leaves the shrunk window 8.5 m ahead: a 9 m cap changes nothing.
-  const LocalGoal straight = local_goal({v2(10, 10), v2(30, 10)}, v2(30, 10), window, 1.5, nullptr, 9.0);
-  EXPECT_NEAR((straight.position - v2(18.5, 10)).norm(), 0.0, 1e-9);
-  // A mission goal inside the window but farther along the path than the cap is not reached.
-  const LocalGoal before_goal = local_goal({v2(10, 10), v2(10, 14), v2(12, 14)}, v2(12, 14), window, 1.5, nullptr, 5.0);
-  EXPECT_FALSE(before_goal.mission_goal);
-  EXPECT_NEAR((before_goal.position - v2(11, 14)).norm(), 0.0, 1e-9);
-  EXPECT_THROW(local_goal(loop, v2(30, 16), window, 1.5, nullptr, 0.0), InvalidArgument);
-}

@@ -249,48 +249,6 @@ TEST(ReplanLoop, GlobalClearanceAvoidsNarrowGapsWhileAnotherRouteExists) {
   EXPECT_THROW(bad.global.validate(), InvalidArgument);
 }
 
-TEST(ReplanLoop, UnknownShadowKeepsTheGlobalPathOffTheUnseenSideOfObstacles) {
-  // The seen face of an obstacle at x = 10 (y 4..16) with a 1.4 m hole at y = 10, and only
-  // unknown space behind it (x 10.2..13): a sensor saw the face, not what lies behind. With
-  // unknown counted free the global path goes straight through the hole into the unknown
-  // (16 m). With a 1 m shadow the unknown cells next to the face are occupied, so the path
-  // goes around the face's end through known free space; when the face spans the world (no
-  // way around), the plain map's path is used after all.
-  auto hold = [](const PlanRequest& r, int) {
-    PlanResult res;
-    res.status = PlanStatus::solved;
-    PolySegment seg(2, 4, 0.0);
-    for (int i = 0; i < 2; ++i) seg.coeff(i, 0) = r.start(0, i);
-    res.trajectory.append(seg);
-    return res;
-  };
-  auto face = [](bool spans_world) {
-    OccupancyGrid g = known_free(20, 20);
-    for (int y = 0; y < 200; ++y) {
-      const double cy = (y + 0.5) * 0.1;
-      if (!spans_world && (cy < 4 || cy > 16)) continue;
-      for (int x = 98; x < 130; ++x) {
-        if (x < 102 && std::abs(cy - 10) >= 0.7) g.set({x, y, 0}, Cell::occupied);
-        if (x >= 102) g.set({x, y, 0}, Cell::unknown);
-      }
-    }
-    return g;
-  };
-  auto first_length = [&](double shadow, bool spans_world) {
-    MissionConfig cfg = config();
-    cfg.global.unknown_shadow = shadow;
-    ScriptedPlanner planner(hold);
-    ReplanLoop loop(planner, cfg, v2(2, 10), v2(18, 10));
-    return loop.replan(face(spans_world)).global_length;
-  };
-  EXPECT_LT(first_length(0.0, false), 16.5);
-  EXPECT_GT(first_length(1.0, false), 20.0);
-  EXPECT_LT(first_length(1.0, true), 16.5) << "with no other route the plain map's path is used";
-  MissionConfig bad = config();
-  bad.global.unknown_shadow = -0.1;
-  EXPECT_THROW(bad.global.validate(), InvalidArgument);
-}
-
 TEST(ReplanLoop, OnlyThePathAheadOfTheRobotCanBlockTheGlobalPath) {
   // A post appears on the straight global path behind the robot: nothing is replanned (the
   // robot flew past it). The same post ahead of the robot blocks the path: it is replanned.

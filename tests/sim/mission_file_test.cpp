@@ -21,8 +21,7 @@ budget_ms: 200
 timing: wall
 robot_radius: 0.3
 window_size: [16, 12]
-global: {resolution: 0.5, algorithm: astar, clearance: 0.2, unknown_shadow: 0.4}
-local_goal_max_arc: 12
+global: {resolution: 0.5, algorithm: astar, clearance: 0.2}
 retreat_distance: 2.5
 retreat_after: 6
 detour_ratio: 2.5
@@ -47,10 +46,6 @@ world_anchor: true
   EXPECT_EQ(m.sim.mission.global.algorithm, GridSearch::astar);
   EXPECT_DOUBLE_EQ(m.sim.mission.global.clearance, 0.2);
   EXPECT_DOUBLE_EQ(d.sim.mission.global.clearance, 0.0);
-  EXPECT_DOUBLE_EQ(m.sim.mission.global.unknown_shadow, 0.4);
-  EXPECT_DOUBLE_EQ(d.sim.mission.global.unknown_shadow, 0.0);
-  EXPECT_DOUBLE_EQ(m.sim.mission.local_goal_max_arc, 12.0);
-  EXPECT_EQ(d.sim.mission.local_goal_max_arc, kInf);
   EXPECT_DOUBLE_EQ(m.sim.mission.retreat_distance, 2.5);
   EXPECT_EQ(m.sim.mission.retreat_after, 6);
   EXPECT_EQ(d.sim.mission.retreat_distance, 0.0);
@@ -95,8 +90,6 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("lattices: []\n", "lattices");
   expect_rejected("cost_to_go: sometimes\n", "cost_to_go");
   expect_rejected("global: {clearance: -1}\n", "global.clearance");
-  expect_rejected("global: {unknown_shadow: -0.5}\n", "global.unknown_shadow");
-  expect_rejected("local_goal_max_arc: 0\n", "local_goal_max_arc");
   expect_rejected("retreat_distance: -1\n", "retreat_distance");
   expect_rejected("retreat_after: 0\n", "retreat_after");
   expect_rejected("detour_ratio: 0.5\n", "detour_ratio");

@@ -38,6 +38,9 @@ class Trajectory {
   /// the BVP cost for k = the system's order (jerk for q = 3). Exact for segments of up to 8
   /// coefficients (8-point Gauss-Legendre per segment).
   double effort(int k) const;
+  /// Length of the path, by the polyline through positions at max(2, floor(duration / step))
+  /// equal time steps (0 for an empty trajectory).
+  double path_length(double step) const;
 
   /// The part on [t0, t1] of global time, as new segments re-parametrised from 0.
   Trajectory slice(double t0, double t1) const;

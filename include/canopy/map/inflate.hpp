@@ -27,13 +27,6 @@ namespace canopy {
 
 OccupancyGrid inflate(const OccupancyGrid& grid, double radius);
 
-/// The unknown cells of `grid` that lie within `distance` of an occupied cell (gap as above,
-/// gap < distance) made occupied; free and occupied cells are unchanged. A range sensor sees
-/// the near face of an obstacle and leaves its far side unknown: a planner that counts
-/// unknown space as free then routes through the unseen half of a trunk. distance = 0
-/// returns the input unchanged; throws InvalidArgument for a negative or non-finite distance.
-OccupancyGrid shadow_unknown(const OccupancyGrid& grid, double distance);
-
 /// Squared Euclidean distance transform on a 1D..3D integer lattice, in cells^2: for every
 /// cell, the squared distance between cell centres to the nearest cell with seed[i] != 0
 /// (kInf when there is none). size[k] = 1 for unused axes. Exposed for tests and for

@@ -71,10 +71,6 @@ struct GlobalPlannerOptions {
   /// narrower than that are avoided), and only when that finds no path on the map grown by the
   /// radius alone. 0: the radius alone.
   double clearance = 0.0;
-  /// Unknown space within this distance [m] of a known obstacle counts as occupied for the
-  /// global planner (map/inflate.hpp shadow_unknown): the unseen far side of a trunk is not a
-  /// route. It falls back to the plain known map when that finds no path. 0: unknown is free.
-  double unknown_shadow = 0.0;
   void validate() const;
 };
 

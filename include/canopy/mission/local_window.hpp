@@ -34,12 +34,8 @@ struct LocalGoal {
 /// stuck timer). When that point is blocked on `planning_map` (the window's planning map,
 /// under its own policy) it moves to the centre of the nearest free cell (breadth-first over
 /// face neighbours); not found when the window has no free cell. An empty path aims straight
-/// at the mission goal. `max_arc` [m] cuts the path at that arc length from its start: a path
-/// that curls back inside the window (a detour around a gap the global planner found blocked)
-/// gives the point at max_arc, not its far end, which the local planner would reach by cutting
-/// the loop short through that very gap. Throws InvalidArgument unless max_arc > 0.
+/// at the mission goal.
 LocalGoal local_goal(const std::vector<VecX>& global_path, const VecX& mission_goal,
-                     const OccupancyGrid& planning_map, double margin, const OccupancyGrid* world = nullptr,
-                     double max_arc = kInf);
+                     const OccupancyGrid& planning_map, double margin, const OccupancyGrid* world = nullptr);
 
 }  // namespace canopy

@@ -55,9 +55,6 @@ struct MissionConfig {
   double robot_radius = 0.3;    ///< [m]
   VecX window_size;             ///< local window per axis [m]; empty: 20 m on every axis
   double local_goal_margin = 1.5;     ///< local goal at least this far inside the window, except on its sides on the world's edge [m]
-  /// The local goal lies at most this far along the global path [m] (local_goal's max_arc):
-  /// a path curling back inside the window is not cut short. Infinity: the window alone.
-  double local_goal_max_arc = kInf;
   double local_goal_tolerance = 1.0;  ///< goal ball radius of local plans [m]
   double goal_tolerance = 1.0;        ///< mission success radius [m]
   /// What a local plan is asked to reach (docs/architecture.md, "Local objective").

@@ -17,7 +17,6 @@
 ///   robot_radius: 0.25
 ///   window_size: [20, 20]
 ///   local_goal_margin: 1.5
-///   local_goal_max_arc: 15       # m along the global path at most (default: unlimited)
 ///   retreat_distance: 3          # back up along the flown path after a standstill (default 0: off)
 ///   retreat_after: 4             # ... of this many replans at rest without a plan
 ///   detour_ratio: 2              # a plan this many times longer than its way (+ 2 m) is a detour (default 0: off)
