@@ -38,7 +38,9 @@ detour_ratio: 2
 detour_streak: 3
 retreat_distance: 3
 retreat_after: 4
-global: {resolution: 0.25, algorithm: jps, replan_period: 1.0, switch_margin: 1.0}
+# The global grid is the map's own (0.1 m): a coarser one closes gaps the local planner passes
+# (a global cell is blocked when any map cell in it is occupied).
+global: {resolution: 0.1, algorithm: jps, replan_period: 1.0, switch_margin: 1.0}
 sensor: {range: 10}
 map_resolution: 0.1
 max_time: 120

@@ -147,11 +147,49 @@ TEST(GlobalPlanner, EscapesAPocketTheCoarseMapCloses) {
   for (int i = 47; i <= 53; ++i)
     for (int j = 47; j <= 53; ++j)
       if ((i == 47 || i == 53 || j == 47 || j == 53) && !(i == 53 && j == 50)) known.set({i, j, 0}, Cell::occupied);
-  GlobalPlanner gp;
+  GlobalPlannerOptions coarse;
+  coarse.resolution = 0.25;
+  GlobalPlanner gp(coarse);
   const GlobalPath p = gp.plan(known, from, goal);
   ASSERT_TRUE(p.found);
   EXPECT_EQ(p.waypoints.front(), from);
   EXPECT_EQ(p.waypoints.back(), goal);
+}
+
+TEST(GlobalPlanner, OnTheMapsOwnGridEveryGapStaysOpen) {
+  // A wall across a 0.1 m map with one gap of 1-4 free cells at a random height (the map is
+  // already grown by the robot radius, as the mission loop's is): on the map's own grid the
+  // path goes through the gap whatever its width and position; on a 0.25 m grid a gap
+  // narrower than a global cell always closes (no 0.25 m cell fits in it), and wider ones
+  // close or not with their alignment — the global route then goes round a gap the local
+  // planner can fly through.
+  std::mt19937_64 rng(20261225);
+  std::uniform_int_distribution<int> gap_start(10, 80), gap_width(1, 4);
+  GlobalPlanner fine;  // the default: 0.1 m, the map's own
+  GlobalPlannerOptions co;
+  co.resolution = 0.25;
+  GlobalPlanner coarse(co);
+  int closed_coarse = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    OccupancyGrid known(2, VecX::Zero(2), 0.1, {200, 100, 1}, Cell::free);
+    const int j0 = gap_start(rng), w = gap_width(rng);
+    for (int j = 0; j < 100; ++j)
+      if (j < j0 || j >= j0 + w) known.set({100, j, 0}, Cell::occupied);
+    const double gap_y = 0.1 * (j0 + 0.5 * w);
+    VecX from(2), goal(2);
+    from << 5, gap_y;
+    goal << 15, gap_y;
+    const GlobalPath p = fine.plan(known, from, goal);
+    ASSERT_TRUE(p.found) << "gap at " << j0 << " width " << w;
+    EXPECT_LT(p.length, 10.0 + 0.5) << "gap at " << j0 << " width " << w;
+    EXPECT_FALSE(fine.blocked(known, p));
+    const GlobalPath q = coarse.plan(known, from, goal);
+    if (w < 3) {
+      EXPECT_FALSE(q.found) << "gap at " << j0 << " width " << w;
+    }
+    closed_coarse += q.found ? 0 : 1;
+  }
+  EXPECT_GT(closed_coarse, 10);
 }
 
 }  // namespace

@@ -59,7 +59,14 @@ std::vector<VecX> remaining_path(const std::vector<VecX>& path, const VecX& from
 std::vector<CellIndex> expand_path(const std::vector<CellIndex>& points);
 
 struct GlobalPlannerOptions {
-  double resolution = 0.25;       ///< coarse cell size [m]
+  /// Cell size [m] of the global grid. A cell is blocked when any map cell overlapping it is
+  /// occupied, so a grid coarser than the map closes gaps the local planner can pass: at 0.25 m
+  /// on a 0.1 m map a gap up to 0.35 m wider than the grown map's can be closed, and in the
+  /// authors' clutter the global route went round such gaps or flipped between routes while the
+  /// local plan went through them (docs/results.md, "2026-12-25"). The default 2D mission
+  /// plans on its map's own 0.1 m grid; the 3D one keeps 0.25 m on its 0.2 m map (its own grid
+  /// was measured slower there, for both planners).
+  double resolution = 0.1;
   GridSearch algorithm = GridSearch::jps;
   double replan_period = 1.0;     ///< [s]; also replanned at once when the path becomes blocked
   /// Hysteresis of the periodic replan: a path that is still free is kept unless the new one is

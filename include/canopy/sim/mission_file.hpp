@@ -23,7 +23,7 @@
 ///   detour_streak: 3             # ... this many in a row send FlightEvent::detour
 ///   local_goal_tolerance: 1.0
 ///   goal_tolerance: 1.0
-///   global: {resolution: 0.25, algorithm: jps, replan_period: 1.0}
+///   global: {resolution: 0.1, algorithm: jps, replan_period: 1.0}   # resolution: best the map's own
 ///   sensor: {range: 10}
 ///   map_resolution: 0.1
 ///   max_time: 120
