@@ -7,7 +7,8 @@ dim: 3
 order: 3
 vmax: 1.5
 amax: 1
-rho: 10
+rho: 10            # unlike forest3d_v3 (rho 50): at 50 this family was stuck at rest in 2 of the 40
+                   # forests of the 3D suites, at 10 in none (docs/results.md, "2026-12-25")
 max_duration: 20
 pmax: 1.5
 tiled: true
