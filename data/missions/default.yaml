@@ -39,8 +39,9 @@ detour_streak: 3
 retreat_distance: 3
 retreat_after: 4
 # The global grid is the map's own (0.1 m): a coarser one closes gaps the local planner passes
-# (a global cell is blocked when any map cell in it is occupied).
-global: {resolution: 0.1, algorithm: jps, replan_period: 1.0, switch_margin: 1.0}
+# (a global cell is blocked when any map cell in it is occupied). A soft clearance keeps the
+# path up to 0.5 m off trunks where there is room (cells there cost up to 2x; A* instead of JPS).
+global: {resolution: 0.1, algorithm: jps, replan_period: 1.0, switch_margin: 1.0, clearance_cost: 1.0, clearance_distance: 0.5}
 sensor: {range: 10}
 map_resolution: 0.1
 max_time: 120

@@ -86,7 +86,7 @@ class Search {
     const std::size_t s = g_.linear(start), t = g_.linear(goal_);
     gcost_[s] = 0;
     push(start, 0);
-    const bool jps = alg_ == GridSearch::jps && g_.dim == 2;
+    const bool jps = alg_ == GridSearch::jps && g_.dim == 2 && g_.cost.empty();
     const auto dirs = all_dirs(g_.dim);
     while (!open_.empty()) {
       const auto [f, idx] = open_.top();
@@ -126,7 +126,7 @@ class Search {
     (void)from;
     const std::size_t ti = g_.linear(to);
     if (closed_[ti]) return;
-    const double g = gcost_[from_idx] + step;
+    const double g = gcost_[from_idx] + (g_.cost.empty() ? step : step * 0.5 * (g_.cost[from_idx] + g_.cost[ti]));
     if (g < gcost_[ti] - 1e-12) {
       gcost_[ti] = g;
       parent_[ti] = from_idx;
@@ -233,6 +233,37 @@ std::optional<CellIndex> nearest_free(const BinaryGrid& g, const CellIndex& from
   return std::nullopt;
 }
 
+/// Distance [cells] from each cell to the nearest blocked cell (or outside the grid), by a
+/// two-pass chamfer transform with steps 1, sqrt 2, sqrt 3; capped at `cap`.
+std::vector<float> blocked_distance(const BinaryGrid& g, float cap) {
+  std::vector<float> d(g.blocked.size(), cap);
+  for (std::size_t i = 0; i < d.size(); ++i)
+    if (g.blocked[i]) d[i] = 0;
+  const auto dirs = all_dirs(g.dim);
+  auto pass = [&](int sign) {
+    const int nz = g.size[2], ny = g.size[1], nx = g.size[0];
+    for (int k0 = 0; k0 < nz; ++k0)
+      for (int j0 = 0; j0 < ny; ++j0)
+        for (int i0 = 0; i0 < nx; ++i0) {
+          const CellIndex c = sign > 0 ? CellIndex{i0, j0, k0} : CellIndex{nx - 1 - i0, ny - 1 - j0, nz - 1 - k0};
+          float& dc = d[g.linear(c)];
+          if (dc == 0) continue;
+          for (const auto& dir : dirs) {
+            // Neighbours already visited in this pass: before c in scan order.
+            const int order = dir[2] != 0 ? dir[2] : (dir[1] != 0 ? dir[1] : dir[0]);
+            if (order * sign > 0) continue;
+            const CellIndex n = add(c, dir);
+            const float step = static_cast<float>(std::sqrt(static_cast<double>(nonzero(dir))));
+            const float dn = g.in_bounds(n) ? d[g.linear(n)] : 0.0f;
+            dc = std::min(dc, dn + step);
+          }
+        }
+  };
+  pass(1);
+  pass(-1);
+  return d;
+}
+
 }  // namespace
 
 GridPath grid_search(const BinaryGrid& grid, const CellIndex& start, const CellIndex& goal, GridSearch algorithm) {
@@ -313,6 +344,10 @@ void GlobalPlannerOptions::validate() const {
     throw InvalidArgument("global planner: switch_margin must be finite and >= 0");
   if (!(clearance >= 0) || !std::isfinite(clearance))
     throw InvalidArgument("global planner: clearance must be finite and >= 0");
+  if (!(clearance_cost >= 0) || !std::isfinite(clearance_cost))
+    throw InvalidArgument("global planner: clearance_cost must be finite and >= 0");
+  if (!(clearance_distance > 0) || !std::isfinite(clearance_distance))
+    throw InvalidArgument("global planner: clearance_distance must be positive");
 }
 
 GlobalPlanner::GlobalPlanner(GlobalPlannerOptions options) : opt_(options) { opt_.validate(); }
@@ -354,6 +389,13 @@ GlobalPath GlobalPlanner::plan(const OccupancyGrid& known, const VecX& from, con
   BinaryGrid g = coarse(known);
   const CellIndex s = coarse_cell(known, opt_.resolution, from, g.size);
   g.blocked[g.linear(s)] = 0;
+  if (opt_.clearance_cost > 0) {
+    const float reach = static_cast<float>(opt_.clearance_distance / opt_.resolution);
+    const std::vector<float> dist = blocked_distance(g, reach);
+    g.cost.resize(dist.size());
+    for (std::size_t i = 0; i < dist.size(); ++i)
+      g.cost[i] = 1.0f + static_cast<float>(opt_.clearance_cost) * std::max(0.0f, 1.0f - dist[i] / reach);
+  }
   const auto t = nearest_free(g, coarse_cell(known, opt_.resolution, goal, g.size));
   if (!t) return out;
   GridPath p = grid_search(g, s, *t, opt_.algorithm);

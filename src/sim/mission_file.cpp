@@ -187,9 +187,11 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
     }
   }
   if (auto g = root["global"]) {
-    r.check_keys(g, "global", {"resolution", "algorithm", "replan_period", "switch_margin", "clearance"});
+    r.check_keys(g, "global", {"resolution", "algorithm", "replan_period", "switch_margin", "clearance", "clearance_cost", "clearance_distance"});
     if (auto n = g["switch_margin"]) mc.global.switch_margin = r.number(n, "global.switch_margin", 0, false);
     if (auto n = g["clearance"]) mc.global.clearance = r.number(n, "global.clearance", 0, false);
+    if (auto n = g["clearance_cost"]) mc.global.clearance_cost = r.number(n, "global.clearance_cost", 0, false);
+    if (auto n = g["clearance_distance"]) mc.global.clearance_distance = r.number(n, "global.clearance_distance", 0);
     if (auto n = g["resolution"]) mc.global.resolution = r.number(n, "global.resolution", 0);
     if (auto n = g["replan_period"]) mc.global.replan_period = r.number(n, "global.replan_period", 0);
     if (auto n = g["algorithm"]) {

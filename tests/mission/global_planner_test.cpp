@@ -166,6 +166,9 @@ TEST(GlobalPlanner, OnTheMapsOwnGridEveryGapStaysOpen) {
   std::mt19937_64 rng(20261225);
   std::uniform_int_distribution<int> gap_start(10, 80), gap_width(1, 4);
   GlobalPlanner fine;  // the default: 0.1 m, the map's own
+  GlobalPlannerOptions soft_opt;
+  soft_opt.clearance_cost = 1.0;
+  GlobalPlanner soft(soft_opt);  // a soft clearance never closes a gap
   GlobalPlannerOptions co;
   co.resolution = 0.25;
   GlobalPlanner coarse(co);
@@ -183,6 +186,10 @@ TEST(GlobalPlanner, OnTheMapsOwnGridEveryGapStaysOpen) {
     ASSERT_TRUE(p.found) << "gap at " << j0 << " width " << w;
     EXPECT_LT(p.length, 10.0 + 0.5) << "gap at " << j0 << " width " << w;
     EXPECT_FALSE(fine.blocked(known, p));
+    const GlobalPath r = soft.plan(known, from, goal);
+    ASSERT_TRUE(r.found) << "gap at " << j0 << " width " << w;
+    EXPECT_LT(r.length, 10.0 + 0.5) << "gap at " << j0 << " width " << w;
+    EXPECT_FALSE(soft.blocked(known, r));
     const GlobalPath q = coarse.plan(known, from, goal);
     if (w < 3) {
       EXPECT_FALSE(q.found) << "gap at " << j0 << " width " << w;
@@ -190,6 +197,66 @@ TEST(GlobalPlanner, OnTheMapsOwnGridEveryGapStaysOpen) {
     closed_coarse += q.found ? 0 : 1;
   }
   EXPECT_GT(closed_coarse, 10);
+}
+
+/// Smallest distance [m] from the cells of `path` (on the map's own grid) to an occupied cell.
+double path_clearance(const OccupancyGrid& known, const GlobalPath& path) {
+  std::vector<CellIndex> pts;
+  for (const auto& w : path.waypoints) pts.push_back(known.cell_of(w));
+  double best = kInf;
+  for (const auto& c : expand_path(pts))
+    for (int j = 0; j < known.size()[1]; ++j)
+      for (int i = 0; i < known.size()[0]; ++i)
+        if (known.at({i, j, 0}) == Cell::occupied)
+          best = std::min(best, known.resolution() * std::hypot(i - c[0], j - c[1]));
+  return best;
+}
+
+TEST(GlobalPlanner, ASoftClearanceKeepsOffObstaclesWhereThereIsRoom) {
+  // Square blocks ("trunks", 0.6-1.2 m) at random places between start and goal on a 0.1 m
+  // map: the shortest path grazes them (a cell next to a blocked one); with clearance_cost 1
+  // over 0.5 m it keeps at least 0.3 m away wherever the blocks leave room, for a path at
+  // most 10 % longer, and it never takes a route the plain planner cannot (same connectivity).
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> x(6, 14), y(3, 7), side(0.6, 1.2);
+  GlobalPlanner plain;
+  GlobalPlannerOptions so;
+  so.clearance_cost = 1.0;
+  so.clearance_distance = 0.5;
+  GlobalPlanner soft(so);
+  int trials = 0;
+  for (int t = 0; t < 24; ++t) {
+    OccupancyGrid known(2, VecX::Zero(2), 0.1, {200, 100, 1}, Cell::free);
+    for (int b = 0; b < 3; ++b) {
+      const double cx = x(rng), cy = y(rng), h = 0.5 * side(rng);
+      for (int j = static_cast<int>((cy - h) / 0.1); j < static_cast<int>((cy + h) / 0.1); ++j)
+        for (int i = static_cast<int>((cx - h) / 0.1); i < static_cast<int>((cx + h) / 0.1); ++i)
+          known.set({i, j, 0}, Cell::occupied);
+    }
+    VecX from(2), goal(2);
+    from << 1, 5;
+    goal << 19, 5;
+    const GlobalPath p = plain.plan(known, from, goal), q = soft.plan(known, from, goal);
+    ASSERT_EQ(p.found, q.found);
+    if (!p.found) continue;
+    EXPECT_FALSE(soft.blocked(known, q));
+    EXPECT_LE(q.length, 1.1 * p.length + 1e-9);
+    EXPECT_GE(q.length, p.length - 1e-9);  // the plain planner's is the shortest
+    const double cp = path_clearance(known, p), cq = path_clearance(known, q);
+    EXPECT_GE(cq, cp - 1e-9);
+    if (p.length > 18.0 + 1e-6) {  // a block lay on the straight line: the plain path grazes it
+      EXPECT_LT(cp, 0.15 + 1e-9);
+      EXPECT_GE(cq, 0.3 - 1e-9) << "trial " << t;
+      ++trials;
+    }
+  }
+  EXPECT_GE(trials, 6);
+  GlobalPlannerOptions bad;
+  bad.clearance_cost = -1;
+  EXPECT_THROW(GlobalPlanner{bad}, InvalidArgument);
+  bad.clearance_cost = 1;
+  bad.clearance_distance = 0;
+  EXPECT_THROW(GlobalPlanner{bad}, InvalidArgument);
 }
 
 }  // namespace

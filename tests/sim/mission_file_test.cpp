@@ -21,7 +21,7 @@ budget_ms: 200
 timing: wall
 robot_radius: 0.3
 window_size: [16, 12]
-global: {resolution: 0.5, algorithm: astar, clearance: 0.2}
+global: {resolution: 0.5, algorithm: astar, clearance: 0.2, clearance_cost: 2, clearance_distance: 0.4}
 retreat_distance: 2.5
 retreat_after: 6
 detour_ratio: 2.5
@@ -46,6 +46,9 @@ world_anchor: true
   EXPECT_EQ(m.sim.mission.global.algorithm, GridSearch::astar);
   EXPECT_DOUBLE_EQ(m.sim.mission.global.clearance, 0.2);
   EXPECT_DOUBLE_EQ(d.sim.mission.global.clearance, 0.0);
+  EXPECT_DOUBLE_EQ(m.sim.mission.global.clearance_cost, 2.0);
+  EXPECT_DOUBLE_EQ(m.sim.mission.global.clearance_distance, 0.4);
+  EXPECT_DOUBLE_EQ(d.sim.mission.global.clearance_cost, 0.0);
   EXPECT_DOUBLE_EQ(m.sim.mission.retreat_distance, 2.5);
   EXPECT_EQ(m.sim.mission.retreat_after, 6);
   EXPECT_EQ(d.sim.mission.retreat_distance, 0.0);
@@ -90,6 +93,8 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("lattices: []\n", "lattices");
   expect_rejected("cost_to_go: sometimes\n", "cost_to_go");
   expect_rejected("global: {clearance: -1}\n", "global.clearance");
+  expect_rejected("global: {clearance_cost: -1}\n", "global.clearance_cost");
+  expect_rejected("global: {clearance_distance: 0}\n", "global.clearance_distance");
   expect_rejected("retreat_distance: -1\n", "retreat_distance");
   expect_rejected("retreat_after: 0\n", "retreat_after");
   expect_rejected("detour_ratio: 0.5\n", "detour_ratio");

@@ -25,6 +25,9 @@ struct BinaryGrid {
   int dim = 2;
   CellIndex size{0, 0, 1};
   std::vector<std::uint8_t> blocked;
+  /// Per-cell step-cost factor >= 1 (empty: every cell 1). A move costs its length times the
+  /// mean factor of its two cells. Jump point search needs uniform costs: with factors it runs A*.
+  std::vector<float> cost;
   bool in_bounds(const CellIndex& c) const {
     for (int a = 0; a < 3; ++a)
       if (c[a] < 0 || c[a] >= size[a]) return false;
@@ -78,6 +81,11 @@ struct GlobalPlannerOptions {
   /// narrower than that are avoided), and only when that finds no path on the map grown by the
   /// radius alone. 0: the radius alone.
   double clearance = 0.0;
+  /// A soft clearance: cells within clearance_distance [m] of a blocked cell cost up to
+  /// 1 + clearance_cost times their length (linearly less with the distance), so the path keeps
+  /// off trunks where there is room and still takes a narrow gap when that is the way. 0: off.
+  double clearance_cost = 0.0;
+  double clearance_distance = 0.5;
   void validate() const;
 };
 

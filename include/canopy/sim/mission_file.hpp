@@ -23,7 +23,7 @@
 ///   detour_streak: 3             # ... this many in a row send FlightEvent::detour
 ///   local_goal_tolerance: 1.0
 ///   goal_tolerance: 1.0
-///   global: {resolution: 0.1, algorithm: jps, replan_period: 1.0}   # resolution: best the map's own
+///   global: {resolution: 0.1, algorithm: jps, replan_period: 1.0, clearance_cost: 1, clearance_distance: 0.5}
 ///   sensor: {range: 10}
 ///   map_resolution: 0.1
 ///   max_time: 120
