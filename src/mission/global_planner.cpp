@@ -268,6 +268,13 @@ std::vector<float> blocked_distance(const BinaryGrid& g, float cap) {
 
 GridPath grid_search(const BinaryGrid& grid, const CellIndex& start, const CellIndex& goal, GridSearch algorithm) {
   if (grid.dim != 2 && grid.dim != 3) throw InvalidArgument("grid search: dim must be 2 or 3");
+  if (!grid.cost.empty()) {
+    if (grid.cost.size() != grid.blocked.size())
+      throw InvalidArgument(fmt::format("grid search: {} cost factors for {} cells", grid.cost.size(), grid.blocked.size()));
+    // Factors below 1 would make the octile heuristic overestimate.
+    for (const float f : grid.cost)
+      if (!(f >= 1.0f) || !std::isfinite(f)) throw InvalidArgument("grid search: cost factors must be finite and >= 1");
+  }
   Search s(grid, goal, algorithm);
   return s.run(start);
 }

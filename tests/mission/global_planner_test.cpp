@@ -105,6 +105,21 @@ TEST(GridSearch, KnownAnswers) {
   EXPECT_FALSE(grid_search(g, {0, 0, 0}, {9, 0, 0}, GridSearch::jps).found);
   EXPECT_FALSE(grid_search(g, {0, 0, 0}, {5, 0, 0}, GridSearch::astar).found);
   EXPECT_THROW(parse_grid_search("bfs"), InvalidArgument);
+  // Cost factors: one per cell, each >= 1 (the heuristic stays admissible); with them a
+  // detour round a costly cell is taken when it is cheaper.
+  BinaryGrid w;
+  w.size = {5, 3, 1};
+  w.blocked.assign(15, 0);
+  w.cost.assign(14, 1.0f);
+  EXPECT_THROW(grid_search(w, {0, 1, 0}, {4, 1, 0}, GridSearch::astar), InvalidArgument);
+  w.cost.assign(15, 1.0f);
+  w.cost[7] = 0.5f;
+  EXPECT_THROW(grid_search(w, {0, 1, 0}, {4, 1, 0}, GridSearch::astar), InvalidArgument);
+  w.cost[7] = 10.0f;  // the middle cell of the straight row
+  const GridPath round = grid_search(w, {0, 1, 0}, {4, 1, 0}, GridSearch::jps);  // runs A* with costs
+  ASSERT_TRUE(round.found);
+  for (const auto& c : expand_path(round.cells)) EXPECT_NE(c, (CellIndex{2, 1, 0}));
+  EXPECT_NEAR(round.length, 2 + 2 * std::sqrt(2.0), 1e-6);
   EXPECT_EQ(parse_grid_search("jps"), GridSearch::jps);
 }
 

@@ -44,7 +44,7 @@ struct BinaryGrid {
 struct GridPath {
   bool found = false;
   std::vector<CellIndex> cells;  ///< start, turning/jump points, ..., goal (consecutive ones joined by straight or diagonal runs)
-  double length = kInf;          ///< in cells
+  double length = kInf;          ///< in cells (with cost factors: the weighted length)
   std::uint64_t expansions = 0;
 };
 
