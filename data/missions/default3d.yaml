@@ -33,7 +33,9 @@ detour_ratio: 2
 detour_streak: 3
 retreat_distance: 3
 retreat_after: 4
-global: {resolution: 0.25, algorithm: astar, replan_period: 1.0, switch_margin: 1.0}
+# 0.25 m global cells (the map's own 0.2 m made both planners slower here) with the soft
+# clearance of the 2D mission: 0.92x the adaptive planner's times, 0.91-1.00x the baseline's.
+global: {resolution: 0.25, algorithm: astar, replan_period: 1.0, switch_margin: 1.0, clearance_cost: 1.0, clearance_distance: 0.5}
 sensor: {range: 10, rays_3d: 20000}
 # 0.2 m cells: a 12 x 12 x 6 m window is 108 000 cells, rebuilt (inflated, clearance field) every cycle.
 map_resolution: 0.2

@@ -68,7 +68,7 @@ struct GlobalPlannerOptions {
   /// authors' clutter the global route went round such gaps or flipped between routes while the
   /// local plan went through them (docs/results.md, "2026-12-25"). The default 2D mission
   /// plans on its map's own 0.1 m grid; the 3D one keeps 0.25 m on its 0.2 m map (its own grid
-  /// was measured slower there, for both planners).
+  /// was measured slower there, for both planners). Both add the soft clearance below.
   double resolution = 0.1;
   GridSearch algorithm = GridSearch::jps;
   double replan_period = 1.0;     ///< [s]; also replanned at once when the path becomes blocked
