@@ -120,12 +120,17 @@ VerifyReport verify_plan(const Trajectory& plan, const OccupancyGrid& map, const
   }
 
   // Dense collision test of a disc of the robot radius against the raw grid. The sample count
-  // of every segment is computed first, in double: a plan whose count is not finite or above
-  // kMaxSamples (4.2e6: 100 km of path at 0.1 m cells) is refused instead of being sampled
-  // for hours (or its count converted to an integer from infinity, undefined behaviour).
-  constexpr double kMaxSamples = 4194304.0;
+  // of every segment is computed first, in double: a plan whose count is not finite or whose
+  // cell tests (samples x cells of a sample's window) exceed kMaxCellTests (2^26: 14 km of 2D
+  // path, 1.2 km of 3D path at 0.1 m cells and radius 0.25 m) is refused instead of being
+  // sampled for minutes (or its count converted to an integer from infinity, undefined
+  // behaviour). A sample cap alone let a 3D plan of 400 000 samples, 1331 cells each, run
+  // past the fuzzer's 10 s (docs/fuzzing.md, finding 12).
+  constexpr double kMaxCellTests = 67108864.0;
   const double step = o.step_fraction * map.resolution();
   const double window = o.robot_radius + 2 * map.resolution();
+  const double cells_per_sample = std::pow(std::floor(2 * window / map.resolution()) + 2, d);
+  const double kMaxSamples = std::floor(kMaxCellTests / cells_per_sample);
   std::vector<std::uint64_t> counts(plan.size(), 1);
   double total = 0;
   for (std::size_t s = 0; s < plan.size(); ++s) {
@@ -143,9 +148,9 @@ VerifyReport verify_plan(const Trajectory& plan, const OccupancyGrid& map, const
     const double n = std::ceil(std::sqrt(v2) * T / step) + 1;
     total += n;
     if (!(total <= kMaxSamples)) {
-      fail(fmt::format("too many samples to verify: {:.3g} by the end of segment {} (at most {:.0f}; that segment: "
-                       "speed bound {:.3g} m/s over {:.3g} s at {:.3g} m spacing)",
-                       total, s, kMaxSamples, std::sqrt(v2), T, step));
+      fail(fmt::format("too many samples to verify: {:.3g} by the end of segment {} (at most {:.0f}, {:.0f} cells each; "
+                       "that segment: speed bound {:.3g} m/s over {:.3g} s at {:.3g} m spacing)",
+                       total, s, kMaxSamples, cells_per_sample, std::sqrt(v2), T, step));
       return rep;
     }
     counts[s] = static_cast<std::uint64_t>(n);

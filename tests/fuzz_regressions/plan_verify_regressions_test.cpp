@@ -62,6 +62,24 @@ TEST(PlanVerifyRegressions, AnInfiniteSpeedBoundIsRefused) {
   });
 }
 
+TEST(PlanVerifyRegressions, ALong3DSegmentIsRefusedNotSampledForMinutes) {
+  // plan_json_fuzz's timeout: a 3D plan whose one segment lasts 100 s, reaching 100 m/s:
+  // 400 000 samples within the old sample cap, but each tests 11^3 cells of its window.
+  with_watchdog("verify_plan(plan_3d_long_segment.json)", 60, [] {
+    const canopy::PlanFile pf = canopy::read_plan_json(input("plan_3d_long_segment.json"));
+    ASSERT_EQ(pf.dim, 3);
+    canopy::OccupancyGrid map(3, canopy::VecX::Constant(3, -1.0), 0.1, {20, 20, 20});
+    map.set({10, 10, 10}, canopy::Cell::occupied);
+    canopy::VerifyOptions vo;
+    vo.order = pf.order;
+    vo.limits = pf.limits;
+    const canopy::VerifyReport r = canopy::verify_plan(pf.trajectory, map, vo);
+    EXPECT_FALSE(r.ok);
+    EXPECT_TRUE(has_finding(r, "too many samples")) << r.summary();
+    EXPECT_EQ(r.samples, 0u);
+  });
+}
+
 TEST(PlanVerifyRegressions, AnOrdinaryPlanIsStillSampled) {
   // The cap is far above any real plan: 1.2 m in 4 s at 0.025 m spacing is 49 samples.
   canopy::PolySegment s(2, 6, 4.0);
