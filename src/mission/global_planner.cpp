@@ -8,6 +8,7 @@
 #include <queue>
 
 #include "canopy/core/error.hpp"
+#include "canopy/map/inflate.hpp"
 
 namespace canopy {
 
@@ -233,34 +234,21 @@ std::optional<CellIndex> nearest_free(const BinaryGrid& g, const CellIndex& from
   return std::nullopt;
 }
 
-/// Distance [cells] from each cell to the nearest blocked cell (or outside the grid), by a
-/// two-pass chamfer transform with steps 1, sqrt 2, sqrt 3; capped at `cap`.
-std::vector<float> blocked_distance(const BinaryGrid& g, float cap) {
-  std::vector<float> d(g.blocked.size(), cap);
-  for (std::size_t i = 0; i < d.size(); ++i)
-    if (g.blocked[i]) d[i] = 0;
-  const auto dirs = all_dirs(g.dim);
-  auto pass = [&](int sign) {
-    const int nz = g.size[2], ny = g.size[1], nx = g.size[0];
-    for (int k0 = 0; k0 < nz; ++k0)
-      for (int j0 = 0; j0 < ny; ++j0)
-        for (int i0 = 0; i0 < nx; ++i0) {
-          const CellIndex c = sign > 0 ? CellIndex{i0, j0, k0} : CellIndex{nx - 1 - i0, ny - 1 - j0, nz - 1 - k0};
-          float& dc = d[g.linear(c)];
-          if (dc == 0) continue;
-          for (const auto& dir : dirs) {
-            // Neighbours already visited in this pass: before c in scan order.
-            const int order = dir[2] != 0 ? dir[2] : (dir[1] != 0 ? dir[1] : dir[0]);
-            if (order * sign > 0) continue;
-            const CellIndex n = add(c, dir);
-            const float step = static_cast<float>(std::sqrt(static_cast<double>(nonzero(dir))));
-            const float dn = g.in_bounds(n) ? d[g.linear(n)] : 0.0f;
-            dc = std::min(dc, dn + step);
-          }
-        }
-  };
-  pass(1);
-  pass(-1);
+/// Distance [cells] between cell centres from each cell to the nearest blocked cell or cell
+/// outside the grid: the map module's exact Euclidean transform of the blocked cells, with
+/// the outside (the nearest outside cell is straight along an axis) taken in afterwards.
+std::vector<float> blocked_distance(const BinaryGrid& g) {
+  const std::vector<double> sq = squared_distance_transform(g.blocked, g.size);
+  std::vector<float> d(sq.size());
+  for (int k = 0; k < g.size[2]; ++k)
+    for (int j = 0; j < g.size[1]; ++j)
+      for (int i = 0; i < g.size[0]; ++i) {
+        const CellIndex c{i, j, k};
+        double out = kInf;
+        for (int a = 0; a < g.dim; ++a) out = std::min(out, static_cast<double>(std::min(c[a] + 1, g.size[a] - c[a])));
+        const std::size_t l = g.linear(c);
+        d[l] = static_cast<float>(std::min(std::sqrt(sq[l]), out));
+      }
   return d;
 }
 
@@ -398,7 +386,7 @@ GlobalPath GlobalPlanner::plan(const OccupancyGrid& known, const VecX& from, con
   g.blocked[g.linear(s)] = 0;
   if (opt_.clearance_cost > 0) {
     const float reach = static_cast<float>(opt_.clearance_distance / opt_.resolution);
-    const std::vector<float> dist = blocked_distance(g, reach);
+    const std::vector<float> dist = blocked_distance(g);
     g.cost.resize(dist.size());
     for (std::size_t i = 0; i < dist.size(); ++i)
       g.cost[i] = 1.0f + static_cast<float>(opt_.clearance_cost) * std::max(0.0f, 1.0f - dist[i] / reach);
