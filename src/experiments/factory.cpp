@@ -26,6 +26,7 @@ LatticePlannerOptions lattice_planner_options(const PlannerSpec& spec) {
   o.epsilon = spec.epsilon;
   o.cost_to_go = spec.cost_to_go;
   o.world_anchor = spec.world_anchor;
+  if (spec.root_primitives) o.root_primitives = spec.baseline;
   return o;
 }
 

@@ -14,7 +14,16 @@ namespace {
 constexpr std::uint32_t kNone = KeyIndex::kNone;
 constexpr std::uint32_t kStartBit = 0x80000000u;  // edge id of an online start BVP
 constexpr std::uint32_t kIdMask = 0x3fffffffu;
+constexpr std::uint32_t kPrimBit = 0x20000000u;   // edge id, and payload vertex, of a root primitive
 const SearchKey kStartKey{~0ULL, ~0ULL, ~1ULL};
+
+/// One root primitive of a query (LatticePlannerOptions::root_primitives), in world coordinates.
+struct RootPrimitive {
+  PolySegment segment;
+  State end;
+  double cost = 0;
+  double speed = 0;
+};
 
 struct StartEdge {
   std::uint32_t vertex = 0;
@@ -38,14 +47,20 @@ class LatticeSpace {
   const std::vector<float>* edge_speed = nullptr;
   const std::vector<SegmentBounds>* edge_bounds = nullptr;
   const std::vector<StartEdge>* start_edges = nullptr;
+  const std::vector<RootPrimitive>* prims = nullptr;
   const CollisionChecker* checker = nullptr;
   const OccupancyGrid* map = nullptr;
   PlanStats* stats = nullptr;
   VecX anchor;
   State start;
 
+  static bool is_prim(const Payload& p) { return p.vertex != kNone && (p.vertex & kPrimBit) != 0; }
+  /// A lattice vertex copy (not the start, not a root primitive's end).
+  static bool is_vertex(const Payload& p) { return p.vertex != kNone && (p.vertex & kPrimBit) == 0; }
+
   SearchKey key(const Payload& p) const {
     if (p.vertex == kNone) return kStartKey;
+    if (is_prim(p)) return SearchKey{~0ULL, p.vertex & ~kPrimBit, ~2ULL};
     return SearchKey{p.vertex,
                      static_cast<std::uint64_t>(static_cast<std::uint32_t>(p.tile[0])) |
                          (static_cast<std::uint64_t>(static_cast<std::uint32_t>(p.tile[1])) << 32),
@@ -56,7 +71,11 @@ class LatticeSpace {
     off += anchor;
     return off;
   }
-  State state(const Payload& p) const { return p.vertex == kNone ? start : g->vertex(p.vertex).translated(offset(p)); }
+  State state(const Payload& p) const {
+    if (p.vertex == kNone) return start;
+    if (is_prim(p)) return (*prims)[p.vertex & ~kPrimBit].end;
+    return g->vertex(p.vertex).translated(offset(p));
+  }
 
   template <class Offer>
   bool expand(const Payload& p, Offer&& offer) {
@@ -69,8 +88,16 @@ class LatticeSpace {
         auto check = [&] { return checker->segment_free(*map, se.segment, anchor, se.speed, st.collision_checks); };
         if (!offer(key(child), child, kStartBit | static_cast<std::uint32_t>(i), se.cost, check)) return false;
       }
+      const VecX zero = VecX::Zero(start.dim());
+      for (std::uint32_t k = 0; prims && k < prims->size(); ++k) {
+        const RootPrimitive& rp = (*prims)[k];
+        const Payload child{kPrimBit | k, {0, 0, 0}};
+        auto check = [&] { return checker->segment_free(*map, rp.segment, zero, rp.speed, st.collision_checks); };
+        if (!offer(key(child), child, kPrimBit | k, rp.cost, check)) return false;
+      }
       return true;
     }
+    if (is_prim(p)) return true;  // a primitive's end: shots and soft ends only
     const VecX off = offset(p);
     const auto edges = g->out_edges(p.vertex);
     const std::size_t base = g->edge_index(p.vertex, 0);
@@ -88,6 +115,10 @@ class LatticeSpace {
   }
 
   bool edge_free(const Payload& parent, std::uint32_t eid, PlanStats& st) const {
+    if (!(eid & kStartBit) && (eid & kPrimBit)) {
+      const RootPrimitive& rp = (*prims)[eid & ~kPrimBit];
+      return checker->segment_free(*map, rp.segment, VecX::Zero(start.dim()), rp.speed, st.collision_checks);
+    }
     if (eid & kStartBit) {
       const StartEdge& se = (*start_edges)[eid & kIdMask];
       return checker->segment_free(*map, se.segment, anchor, se.speed, st.collision_checks);
@@ -96,9 +127,13 @@ class LatticeSpace {
                                  st.collision_checks);
   }
 
-  /// A lattice edge (not the start connection).
-  static bool graph_edge(std::uint32_t eid) { return !(eid & kStartBit); }
+  /// A lattice edge (not the start connection, not a root primitive).
+  static bool graph_edge(std::uint32_t eid) { return !(eid & kStartBit) && !(eid & kPrimBit); }
   void append(const Payload& parent, std::uint32_t eid, Trajectory& out) const {
+    if (!(eid & kStartBit) && (eid & kPrimBit)) {
+      out.append((*prims)[eid & ~kPrimBit].segment);
+      return;
+    }
     if (eid & kStartBit) {
       out.append((*start_edges)[eid & kIdMask].segment.translated(anchor));
       return;
@@ -121,9 +156,14 @@ struct LatticePlanner::Impl {
   LatticeSpace space;
   std::vector<StartEdge> start_edges;
   std::vector<std::pair<std::uint32_t, std::array<int, 3>>> start_candidates;
+  std::vector<RootPrimitive> prims;
+  std::optional<InputSamplingPlanner> inputs;  ///< the root primitives' input grid (root_primitives)
   ObstacleHeuristic field;
 
-  Impl(const LatticeGraph& g) : solver(g.dynamics(), g.params().bvp_options()), start_bound(g.params()) {}
+  Impl(const LatticeGraph& g, const LatticePlannerOptions& o)
+      : solver(g.dynamics(), g.params().bvp_options()), start_bound(g.params()) {
+    if (o.root_primitives) inputs.emplace(baseline_options(g.dynamics(), g.params().rho, *o.root_primitives));
+  }
 };
 
 void LatticePlannerOptions::validate() const {
@@ -132,6 +172,7 @@ void LatticePlannerOptions::validate() const {
   if (!(start_cost_factor > 0)) throw InvalidArgument("start_cost_factor must be positive");
   collision.validate();
   if (cost_to_go) cost_to_go_options.validate();
+  if (root_primitives) root_primitives->validate();
 }
 
 LatticePlanner::LatticePlanner(LatticeGraphPtr graph, LatticePlannerOptions options)
@@ -139,7 +180,7 @@ LatticePlanner::LatticePlanner(LatticeGraphPtr graph, LatticePlannerOptions opti
   if (!graph_) throw InvalidArgument("LatticePlanner: null graph");
   if (graph_->num_vertices() == 0) throw InvalidArgument("LatticePlanner: the graph has no vertex");
   opt_.validate();
-  impl_ = std::make_unique<Impl>(*graph_);
+  impl_ = std::make_unique<Impl>(*graph_, opt_);
   if (opt_.cost_to_go) table_ = std::make_shared<const CostToGoTable>(*graph_, opt_.cost_to_go_options);
   auto& speed = impl_->edge_speed;
   speed.resize(graph_->num_edges());
@@ -273,6 +314,7 @@ PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
   auto finish = [&](PlanStatus s, std::string msg) { return finish_result(res, s, std::move(msg), term.start()); };
   Impl& im = *impl_;
   im.start_edges.clear();
+  im.prims.clear();
 
   if (auto bad = check_request(req, dynamics(), st.collision_checks)) return finish(bad->first, bad->second);
   const CollisionChecker checker(opt_.collision, req.clearance);
@@ -285,6 +327,7 @@ PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
   sp.edge_speed = &im.edge_speed;
   sp.edge_bounds = &im.edge_bounds;
   sp.start_edges = &im.start_edges;
+  sp.prims = &im.prims;
   sp.checker = &checker;
   sp.map = req.map;
   sp.stats = &st;
@@ -313,7 +356,7 @@ PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
   const auto heuristic = [&](const LatticeSpace::Payload& p, const State& s) {
     double h = heuristic_cost(opt_.heuristic, s, req.goal, lim, rho);
     if (use_field) h = std::max(h, field.cost_bound(s.pos(), lim.vmax, rho));
-    if (table && p.vertex != kNone) h = std::max(h, table->bound(tq, p.vertex, p.tile));
+    if (table && LatticeSpace::is_vertex(p)) h = std::max(h, table->bound(tq, p.vertex, p.tile));
     return h;
   };
 
@@ -336,11 +379,26 @@ PlanResult LatticePlanner::plan_once(const PlanRequest& req) {
       const State to = to_rel.translated(sp.anchor);
       return im.solver.lower_bound(start_rel, to_rel) + heuristic(LatticeSpace::Payload{}, to) < cap;
     };
+    if (im.inputs) {
+      // The root primitives (their collision checks come when the search offers them).
+      const InputSamplingPlanner& ip = *im.inputs;
+      const int order = dynamics().order;
+      for (std::size_t k = 0; k < ip.inputs().size(); ++k) {
+        RootPrimitive rp;
+        if (!ip.primitive(req.start, ip.inputs()[k], rp.segment, rp.speed)) {
+          ++st.generated;  // an input the limits reject costs its primitive, as in the baseline
+          continue;
+        }
+        rp.end = rp.segment.state_at(rp.segment.duration(), order);
+        rp.cost = ip.input_costs()[k];
+        im.prims.push_back(std::move(rp));
+      }
+    }
     std::size_t feasible = 0;
     if (auto stop = connect_start(g, opt_, im.solver, im.start_bound, start_rel, im.start_candidates,
                                   im.start_edges, term, st, feasible, beats, std::isfinite(known)))
       return finish(stop->status, stop->message);
-    if (feasible == 0 && !std::isfinite(known))
+    if (feasible == 0 && !std::isfinite(known) && im.prims.empty())
       return finish(PlanStatus::no_path, "no online BVP connects the moving start to the lattice");
     if (term.work_exhausted(st)) return finish(PlanStatus::budget_exhausted, "work budget exhausted");
   }

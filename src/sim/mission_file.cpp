@@ -94,7 +94,7 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
                 "sensor", "map_resolution", "max_time", "stuck_time", "progress_distance", "adaptive",
                 "input_sampling", "lazy", "description", "objective", "cruise_fraction", "target_offsets", "shot_radius",
                 "unfinished_penalty", "plan_hysteresis", "stop_at_goal", "stop_speed", "progress_window", "progress_min",
-                "braking_target", "obstacle_heuristic", "epsilon", "cost_to_go", "world_anchor", "retreat_distance",
+                "braking_target", "obstacle_heuristic", "epsilon", "cost_to_go", "world_anchor", "root_primitives", "retreat_distance",
                 "retreat_after", "detour_ratio", "detour_streak"});
   MissionConfig& mc = m.sim.mission;
   PlannerSpec& ps = m.planner;
@@ -252,6 +252,13 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
       ps.world_anchor = n.as<bool>();
     } catch (const YAML::Exception&) {
       throw FormatError(source, "world_anchor", "expected true or false");
+    }
+  }
+  if (auto n = root["root_primitives"]) {
+    try {
+      ps.root_primitives = n.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw FormatError(source, "root_primitives", "expected true or false");
     }
   }
   if (auto n = root["epsilon"]) {

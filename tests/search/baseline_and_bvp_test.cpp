@@ -303,6 +303,67 @@ TEST(LatticePlannerBvp, StartShotBoundKeepsOptimalCostsWithFewerBvps) {
   EXPECT_LT(work_on, work_off);
 }
 
+TEST(LatticePlannerBvp, RootPrimitivesNeverRaiseTheOptimalCostAndLowerItOnlyThroughAPrimitive) {
+  // The root primitives add edges out of the moving start (and nothing else), so with
+  // epsilon 1 and budgets that never bind the optimal cost can only fall; every plan with them
+  // is verified independently, and some plans must be cheaper through a primitive.
+  const SmallLattice& lat = test_lattice();
+  // The only new edges leave the start, so a plan that got cheaper (or exists only now) starts
+  // with a primitive: 1 s of constant jerk, 0 or +-u_max on each axis, and no lattice edge.
+  const InputSamplingOptions bo = baseline_options(lat.graph(lat.default_member())->dynamics(),
+                                                   lat.graph(lat.default_member())->params().rho, BaselineSpec{});
+  auto expect_primitive_first = [&](const PlanResult& res, int trial) {
+    const PolySegment& first = res.trajectory.segments().front();
+    EXPECT_NEAR(first.duration(), bo.dt, 1e-12) << "trial " << trial;
+    for (int a = 0; a < 2; ++a) {
+      const double j = 6 * first.coeff(a, 3);
+      EXPECT_TRUE(std::abs(j) < 1e-9 || std::abs(std::abs(j) - bo.u_max) < 1e-9) << "trial " << trial << ", axis " << a << ": jerk " << j;
+    }
+  };
+  std::mt19937 rng(4242);
+  std::uniform_real_distribution<double> u(-1, 1), gx(2, 7);
+  int cheaper = 0, rescued = 0, solved = 0;
+  for (int trial = 0; trial < 80; ++trial) {
+    const VecX start = v2(-6 + u(rng), u(rng)), goal = v2(-6 + gx(rng), 2 * u(rng));
+    const OccupancyGrid raw = forest(rng, 10, {start, goal});
+    const OccupancyGrid map = planning_map(raw, 0.2);
+    PlanRequest r;
+    r.map = &map;
+    r.start = State::from(start, v2(1.5 + u(rng), 0.8 * u(rng)), v2(u(rng), u(rng)));
+    r.goal.position = goal;
+    r.goal.tolerance = 1.0;
+    r.goal.exact_final = State::from(goal, v2(2.0, 0.5 * u(rng)), v2(0, 0));
+    r.goal.shot_radius = 10;
+    r.goal.max_shots = 100000;  // the shot cap would otherwise bind differently with and without
+    r.goal.unfinished_cost = 10.0;
+    PlanResult res[2];
+    for (int on = 0; on < 2; ++on) {
+      LatticePlannerOptions o;
+      if (on == 1) o.root_primitives = BaselineSpec{};
+      LatticePlanner planner(lat.graph(lat.default_member()), o);
+      res[on] = planner.plan(r);
+      if (res[on].solved()) {
+        const VerifyReport rep = check(res[on], raw, 0.2, planner, r);
+        EXPECT_TRUE(rep.ok) << "trial " << trial << ": " << rep.summary();
+      }
+    }
+    if (res[0].solved()) {
+      ASSERT_TRUE(res[1].solved()) << "trial " << trial << ": " << res[1].message;
+      EXPECT_LE(res[1].cost, res[0].cost * (1 + 1e-9)) << "trial " << trial;
+      ++solved;
+      if (res[1].cost < res[0].cost * (1 - 1e-6)) {
+        ++cheaper;
+        expect_primitive_first(res[1], trial);
+      }
+    } else if (res[1].solved()) {
+      ++rescued;
+      expect_primitive_first(res[1], trial);
+    }
+  }
+  EXPECT_GE(solved, 40);
+  EXPECT_GE(cheaper + rescued, 4) << cheaper << " cheaper, " << rescued << " solved only with the primitives";
+}
+
 TEST(LatticePlannerBvp, WorldAnchoredPlansStayConsistentAlongTheirOwnRest) {
   // Bellman along a replanning loop: from a state s1 on the plan, the rest of that plan is a
   // path of a world-fixed lattice (the rest of its current edge is the BVP from s1 to that

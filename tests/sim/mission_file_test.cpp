@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "canopy/core/error.hpp"
+#include "canopy/experiments/factory.hpp"
 #include "canopy/sim/mission_file.hpp"
 
 namespace canopy {
@@ -33,6 +34,7 @@ cost_to_go: true
 target_offsets: [0.25, 0.5]
 plan_hysteresis: 0.1
 world_anchor: true
+root_primitives: true
 )",
                                            "m.yaml", "/base");
   EXPECT_EQ(m.planner.kind, PlannerKind::lattice);
@@ -67,6 +69,11 @@ world_anchor: true
   EXPECT_EQ(d.sim.mission.plan_hysteresis, 0.0);
   EXPECT_TRUE(m.planner.world_anchor);
   EXPECT_FALSE(d.planner.world_anchor);
+  EXPECT_TRUE(m.planner.root_primitives);
+  EXPECT_FALSE(d.planner.root_primitives);
+  // The primitives are the baseline's grid: the factory hands it to the lattice planners.
+  EXPECT_TRUE(lattice_planner_options(m.planner).root_primitives.has_value());
+  EXPECT_FALSE(lattice_planner_options(d.planner).root_primitives.has_value());
 }
 
 void expect_rejected(const std::string& yaml, const std::string& field) {
@@ -104,6 +111,7 @@ TEST(MissionFile, RejectsBadInput) {
   expect_rejected("plan_hysteresis: -0.1\n", "plan_hysteresis");
   expect_rejected("plan_hysteresis: 1\n", "plan_hysteresis");
   expect_rejected("world_anchor: sometimes\n", "world_anchor");
+  expect_rejected("root_primitives: 3\n", "root_primitives");
   expect_rejected("[1, 2\n", "");
   EXPECT_THROW(read_mission_file("/nonexistent/mission.yaml"), FormatError);
 }

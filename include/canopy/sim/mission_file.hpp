@@ -34,6 +34,8 @@
 ///   input_sampling: {u_max: 2, levels: 1, dt: 1.0}   # the baseline (u_max capped at amax / dt)
 ///   lazy: true                   # lazy collision checking in the lattice planners (default: theirs)
 ///   epsilon: 1.0                 # weighted A* of every planner (lattice planners and the baseline)
+///   root_primitives: false       # lattice planners: a moving start also expands into the
+///                                # baseline's primitives (input_sampling's grid; measured, off)
 ///
 /// Every key is optional (defaults as above); unknown keys are rejected.
 #include <string>
@@ -73,6 +75,9 @@ struct PlannerSpec {
   /// Lattice planners: the lattice fixed in the world, not anchored at each start
   /// (LatticePlannerOptions::world_anchor).
   bool world_anchor = false;
+  /// Lattice planners: a moving start also expands into the baseline's primitives (`baseline`'s
+  /// grid; LatticePlannerOptions::root_primitives).
+  bool root_primitives = false;
 };
 
 struct MissionFile {
