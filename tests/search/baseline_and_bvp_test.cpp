@@ -306,7 +306,8 @@ TEST(LatticePlannerBvp, StartShotBoundKeepsOptimalCostsWithFewerBvps) {
 TEST(LatticePlannerBvp, RootPrimitivesNeverRaiseTheOptimalCostAndLowerItOnlyThroughAPrimitive) {
   // The root primitives add edges out of the moving start (and nothing else), so with
   // epsilon 1 and budgets that never bind the optimal cost can only fall; every plan with them
-  // is verified independently, and some plans must be cheaper through a primitive.
+  // is verified independently, and some plans must be cheaper through a primitive (193 of 200
+  // solved both ways and 9 cheaper in the Release build).
   const SmallLattice& lat = test_lattice();
   // The only new edges leave the start, so a plan that got cheaper (or exists only now) starts
   // with a primitive: 1 s of constant jerk, 0 or +-u_max on each axis, and no lattice edge.
@@ -323,7 +324,7 @@ TEST(LatticePlannerBvp, RootPrimitivesNeverRaiseTheOptimalCostAndLowerItOnlyThro
   std::mt19937 rng(4242);
   std::uniform_real_distribution<double> u(-1, 1), gx(2, 7);
   int cheaper = 0, rescued = 0, solved = 0;
-  for (int trial = 0; trial < 80; ++trial) {
+  for (int trial = 0; trial < 200; ++trial) {
     const VecX start = v2(-6 + u(rng), u(rng)), goal = v2(-6 + gx(rng), 2 * u(rng));
     const OccupancyGrid raw = forest(rng, 10, {start, goal});
     const OccupancyGrid map = planning_map(raw, 0.2);
@@ -335,7 +336,9 @@ TEST(LatticePlannerBvp, RootPrimitivesNeverRaiseTheOptimalCostAndLowerItOnlyThro
     r.goal.exact_final = State::from(goal, v2(2.0, 0.5 * u(rng)), v2(0, 0));
     r.goal.shot_radius = 10;
     r.goal.max_shots = 100000;  // the shot cap would otherwise bind differently with and without
-    r.goal.unfinished_cost = 10.0;
+    // No soft end: its missing-segment cost is the shot's BVP cost where that shot was solved and
+    // a lower bound where the best goal so far pruned it, so it depends on the search order; a
+    // plan that must end by a free shot has a cost that is a function of its path alone.
     PlanResult res[2];
     for (int on = 0; on < 2; ++on) {
       LatticePlannerOptions o;
@@ -360,8 +363,8 @@ TEST(LatticePlannerBvp, RootPrimitivesNeverRaiseTheOptimalCostAndLowerItOnlyThro
       expect_primitive_first(res[1], trial);
     }
   }
-  EXPECT_GE(solved, 40);
-  EXPECT_GE(cheaper + rescued, 4) << cheaper << " cheaper, " << rescued << " solved only with the primitives";
+  EXPECT_GE(solved, 150);
+  EXPECT_GE(cheaper + rescued, 5) << cheaper << " cheaper, " << rescued << " solved only with the primitives";
 }
 
 TEST(LatticePlannerBvp, WorldAnchoredPlansStayConsistentAlongTheirOwnRest) {
