@@ -55,6 +55,8 @@ class LatticeSpace {
   State start;
 
   static bool is_prim(const Payload& p) { return p.vertex != kNone && (p.vertex & kPrimBit) != 0; }
+  /// The edge id of a root primitive (start edges carry kStartBit, lattice edges neither bit).
+  static bool is_prim_edge(std::uint32_t eid) { return !(eid & kStartBit) && (eid & kPrimBit); }
   /// A lattice vertex copy (not the start, not a root primitive's end).
   static bool is_vertex(const Payload& p) { return p.vertex != kNone && (p.vertex & kPrimBit) == 0; }
 
@@ -115,7 +117,7 @@ class LatticeSpace {
   }
 
   bool edge_free(const Payload& parent, std::uint32_t eid, PlanStats& st) const {
-    if (!(eid & kStartBit) && (eid & kPrimBit)) {
+    if (is_prim_edge(eid)) {
       const RootPrimitive& rp = (*prims)[eid & ~kPrimBit];
       return checker->segment_free(*map, rp.segment, VecX::Zero(start.dim()), rp.speed, st.collision_checks);
     }
@@ -128,9 +130,9 @@ class LatticeSpace {
   }
 
   /// A lattice edge (not the start connection, not a root primitive).
-  static bool graph_edge(std::uint32_t eid) { return !(eid & kStartBit) && !(eid & kPrimBit); }
+  static bool graph_edge(std::uint32_t eid) { return !(eid & kStartBit) && !is_prim_edge(eid); }
   void append(const Payload& parent, std::uint32_t eid, Trajectory& out) const {
-    if (!(eid & kStartBit) && (eid & kPrimBit)) {
+    if (is_prim_edge(eid)) {
       out.append((*prims)[eid & ~kPrimBit].segment);
       return;
     }

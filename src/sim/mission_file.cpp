@@ -43,6 +43,13 @@ struct Reader {
       throw FormatError(file, field, fmt::format("must be {} {}", lo_open ? ">" : ">=", lo));
     return v;
   }
+  bool boolean(const YAML::Node& n, const std::string& field) const {
+    try {
+      return n.as<bool>();
+    } catch (const YAML::Exception&) {
+      throw FormatError(file, field, "expected true or false");
+    }
+  }
   int integer(const YAML::Node& n, const std::string& field, int lo) const {
     int v;
     try {
@@ -165,26 +172,12 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
     mc.plan_hysteresis = r.number(n, "plan_hysteresis", 0, false);
     if (!(mc.plan_hysteresis < 1)) throw FormatError(source, "plan_hysteresis", "must be < 1");
   }
-  if (auto n = root["stop_at_goal"]) {
-    try {
-      mc.stop_at_goal = n.as<bool>();
-    } catch (const YAML::Exception&) {
-      throw FormatError(source, "stop_at_goal", "expected true or false");
-    }
-  }
+  if (auto n = root["stop_at_goal"]) mc.stop_at_goal = r.boolean(n, "stop_at_goal");
   if (auto n = root["stop_speed"]) mc.stop_speed = r.number(n, "stop_speed", 0);
   if (auto n = root["progress_window"]) mc.progress_window = r.number(n, "progress_window", 0);
   if (auto n = root["progress_min"]) mc.progress_min = r.number(n, "progress_min", 0, false);
   for (const char* key : {"braking_target", "obstacle_heuristic"}) {
-    if (auto n = root[key]) {
-      bool v = false;
-      try {
-        v = n.as<bool>();
-      } catch (const YAML::Exception&) {
-        throw FormatError(source, key, "expected true or false");
-      }
-      (std::string(key) == "braking_target" ? mc.braking_target : mc.obstacle_heuristic) = v;
-    }
+    if (auto n = root[key]) (std::string(key) == "braking_target" ? mc.braking_target : mc.obstacle_heuristic) = r.boolean(n, key);
   }
   if (auto g = root["global"]) {
     r.check_keys(g, "global", {"resolution", "algorithm", "replan_period", "switch_margin", "clearance", "clearance_cost", "clearance_distance"});
@@ -240,37 +233,13 @@ MissionFile parse_mission_file(const std::string& yaml, const std::string& sourc
       throw FormatError(source, "input_sampling", e.what());
     }
   }
-  if (auto n = root["cost_to_go"]) {
-    try {
-      ps.cost_to_go = n.as<bool>();
-    } catch (const YAML::Exception&) {
-      throw FormatError(source, "cost_to_go", "expected true or false");
-    }
-  }
-  if (auto n = root["world_anchor"]) {
-    try {
-      ps.world_anchor = n.as<bool>();
-    } catch (const YAML::Exception&) {
-      throw FormatError(source, "world_anchor", "expected true or false");
-    }
-  }
-  if (auto n = root["root_primitives"]) {
-    try {
-      ps.root_primitives = n.as<bool>();
-    } catch (const YAML::Exception&) {
-      throw FormatError(source, "root_primitives", "expected true or false");
-    }
-  }
+  if (auto n = root["cost_to_go"]) ps.cost_to_go = r.boolean(n, "cost_to_go");
+  if (auto n = root["world_anchor"]) ps.world_anchor = r.boolean(n, "world_anchor");
+  if (auto n = root["root_primitives"]) ps.root_primitives = r.boolean(n, "root_primitives");
   if (auto n = root["epsilon"]) {
     ps.epsilon = r.number(n, "epsilon", 1, false);
   }
-  if (auto n = root["lazy"]) {
-    try {
-      ps.check = n.as<bool>() ? CheckMode::lazy : CheckMode::eager;
-    } catch (const YAML::Exception&) {
-      throw FormatError(source, "lazy", "expected true or false");
-    }
-  }
+  if (auto n = root["lazy"]) ps.check = r.boolean(n, "lazy") ? CheckMode::lazy : CheckMode::eager;
   if (mc.budget_ms > mc.replan_period * 1000)
     throw FormatError(source, "budget_ms", "must not exceed the replan period (the planning latency)");
   return m;

@@ -98,6 +98,20 @@ OccupancyGrid forest(std::mt19937& rng, double L, const std::vector<VecX>& clear
   return canopy::test::random_map(rng, L, 0.1, 25, clear, 1.5);
 }
 
+// A moving start (about 1.5 m/s along +x, random acceleration) aiming at a cruise target within
+// shot range of `goal`, on `map`; no soft end unless the caller adds one.
+PlanRequest cruise_request(std::mt19937& rng, std::uniform_real_distribution<double>& u, const OccupancyGrid& map,
+                           const VecX& start, const VecX& goal) {
+  PlanRequest r;
+  r.map = &map;
+  r.start = State::from(start, v2(1.5 + u(rng), 0.8 * u(rng)), v2(u(rng), u(rng)));
+  r.goal.position = goal;
+  r.goal.tolerance = 1.0;
+  r.goal.exact_final = State::from(goal, v2(2.0, 0.5 * u(rng)), v2(0, 0));
+  r.goal.shot_radius = 10;
+  return r;
+}
+
 }  // namespace
 
 TEST(InputSampling, PlansValidTrajectoriesWithEqualCostUnderBothHeuristicsAndLazyChecking) {
@@ -256,13 +270,7 @@ TEST(LatticePlannerBvp, StartShotBoundKeepsOptimalCostsWithFewerBvps) {
     const VecX start = v2(-6 + u(rng), u(rng)), goal = v2(-6 + gx(rng), 2 * u(rng));
     const OccupancyGrid raw = forest(rng, 10, {start, goal});
     const OccupancyGrid map = planning_map(raw, 0.2);
-    PlanRequest r;
-    r.map = &map;
-    r.start = State::from(start, v2(1.5 + u(rng), 0.8 * u(rng)), v2(u(rng), u(rng)));
-    r.goal.position = goal;
-    r.goal.tolerance = 1.0;
-    r.goal.exact_final = State::from(goal, v2(2.0, 0.5 * u(rng)), v2(0, 0));
-    r.goal.shot_radius = 10;
+    PlanRequest r = cruise_request(rng, u, map, start, goal);
     r.goal.unfinished_cost = 10.0;
     PlanResult res[2];
     for (int on = 0; on < 2; ++on) {
@@ -328,13 +336,7 @@ TEST(LatticePlannerBvp, RootPrimitivesNeverRaiseTheOptimalCostAndLowerItOnlyThro
     const VecX start = v2(-6 + u(rng), u(rng)), goal = v2(-6 + gx(rng), 2 * u(rng));
     const OccupancyGrid raw = forest(rng, 10, {start, goal});
     const OccupancyGrid map = planning_map(raw, 0.2);
-    PlanRequest r;
-    r.map = &map;
-    r.start = State::from(start, v2(1.5 + u(rng), 0.8 * u(rng)), v2(u(rng), u(rng)));
-    r.goal.position = goal;
-    r.goal.tolerance = 1.0;
-    r.goal.exact_final = State::from(goal, v2(2.0, 0.5 * u(rng)), v2(0, 0));
-    r.goal.shot_radius = 10;
+    PlanRequest r = cruise_request(rng, u, map, start, goal);
     r.goal.max_shots = 100000;  // the shot cap would otherwise bind differently with and without
     // No soft end: its missing-segment cost is the shot's BVP cost where that shot was solved and
     // a lower bound where the best goal so far pruned it, so it depends on the search order; a
